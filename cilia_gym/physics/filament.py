@@ -1,0 +1,98 @@
+"""Leg (filament) terms of the weak form, Eq. 3.35 / A.8-A.11 of the thesis.
+
+Unknowns of one leg follow :mod:`cilia_gym.fem` (node by node: X, X', Y, Y').
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def add_bending(q, bending, bending_rigidity, force, dforce_dq, with_jacobian):
+    """Elastic bending, K_M int r''.dr'' ds (Eq. 3.35 / A.9 with Q_i = K_M).
+
+    Linear in q: the thesis energy K_M/2 |r''|^2 equals K_M/2 kappa^2 on an
+    inextensible leg.
+    """
+    m = q.shape[0]
+    for i in range(m):
+        acc = 0.0
+        for j in range(m):
+            acc += bending[i, j] * q[j]
+        force[i] -= bending_rigidity * acc
+    if with_jacobian:
+        for i in range(m):
+            for j in range(m):
+                dforce_dq[i, j] -= bending_rigidity * bending[i, j]
+
+
+@njit(cache=True)
+def add_viscous_damping(v, mass, damping, force, dforce_dv, with_jacobian):
+    """Viscous damping zeta int rdot.dr ds (Rayleigh function Eq. 3.14-3.16)."""
+    m = v.shape[0]
+    for i in range(m):
+        acc = 0.0
+        for j in range(m):
+            acc += mass[i, j] * v[j]
+        force[i] -= damping * acc
+    if with_jacobian:
+        for i in range(m):
+            for j in range(m):
+                dforce_dv[i, j] -= damping * mass[i, j]
+
+
+@njit(cache=True)
+def add_gravity(gravity_load, density, g, force):
+    """Weight rho g int phi^T ds on the X-field: gravity points along +X, towards the
+    terrain (Eq. 3.11, last term of Eq. A.11). Constant, so no Jacobian."""
+    for i in range(force.shape[0]):
+        force[i] += density * g * gravity_load[i]
+
+
+@njit(cache=True)
+def add_internal_shear(
+    q, x_dofs, y_dofs, qp_weight, dphi, ddphi, shear_resultant, filament_spacing, force, dforce_dq, with_jacobian
+):
+    """Internal shear of the two-filament axoneme: energy -a int F kappa ds (Eq. 3.13).
+
+    ``shear_resultant[e, p]`` is F(s) = -int_s^l f at quadrature point p of element e
+    (Eq. 3.13). Deviation from the thesis: we use the signed planar curvature
+    kappa = X'Y'' - Y'X'' = n.r'' with n = (-Y', X') instead of |r''| (Eq. A.10). Both agree
+    where the thesis form is defined and the leg bends towards n; the signed form is smooth
+    on a straight leg, where |r''| = 0 makes Eq. A.10 divide by zero.
+    The generalised force is a int F dkappa/dq ds.
+    """
+    elements = x_dofs.shape[0]
+    points = qp_weight.shape[0]
+    for e in range(elements):
+        for p in range(points):
+            coeff = filament_spacing * shear_resultant[e, p] * qp_weight[p]
+            if coeff == 0.0:
+                continue
+            xs = 0.0
+            ys = 0.0
+            xc = 0.0
+            yc = 0.0
+            for k in range(4):
+                xs += dphi[p, k] * q[x_dofs[e, k]]
+                ys += dphi[p, k] * q[y_dofs[e, k]]
+                xc += ddphi[p, k] * q[x_dofs[e, k]]
+                yc += ddphi[p, k] * q[y_dofs[e, k]]
+            # kappa = xs*yc - ys*xc
+            for k in range(4):
+                force[x_dofs[e, k]] += coeff * (dphi[p, k] * yc - ddphi[p, k] * ys)
+                force[y_dofs[e, k]] += coeff * (ddphi[p, k] * xs - dphi[p, k] * xc)
+            if with_jacobian:
+                # kappa is bilinear in (X, Y): d2kappa/dX_k dY_j = phi'_k phi''_j - phi''_k phi'_j
+                for k in range(4):
+                    for j in range(4):
+                        mixed = coeff * (dphi[p, k] * ddphi[p, j] - ddphi[p, k] * dphi[p, j])
+                        dforce_dq[x_dofs[e, k], y_dofs[e, j]] += mixed
+                        dforce_dq[y_dofs[e, j], x_dofs[e, k]] += mixed
+
+
+@njit(cache=True)
+def add_tip_load(tip_force_x, tip_force_y, tip_x_dof, force):
+    """Dead (fixed-direction) force at the tip: F . dr(l), r(l) = (q[tip_x], q[tip_x + 2])."""
+    force[tip_x_dof] += tip_force_x
+    force[tip_x_dof + 2] += tip_force_y

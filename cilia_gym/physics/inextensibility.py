@@ -1,0 +1,162 @@
+"""Inextensibility by the Bayo penalty (thesis Eqs. 3.40-3.42).
+
+For each constraint c (one per leg in the thesis' *global* mode, one per element in the
+*local* mode) V_c = int_c (X'^2 + Y'^2 - 1) ds. The penalty adds, exactly as the thesis
+code applies Eq. 3.42,
+
+    L_c = lambda (Vdd_c + 2 eta mu Vd_c + eta^2 V_c) dV_c/dq.
+
+(The 2 eta mu term is a dissipator; derived literally from the Lagrangian 3.41 it would
+cancel, so we implement Eq. 3.42 as written.) The thesis code writes ``- LL`` in the
+equations of motion; Eq. 3.43 writes ``+ L``. We use ``+ L``, the sign for which the
+penalty is a stabilising fictitious mass-spring-damper. Since Vdd = g.qdd + v.H.v with
+g = dV/dq and H = d2V/dq2 (constant), the term contributes lambda g g^T to the mass matrix
+(a rank-1 update per constraint, handled exactly) and the force
+-lambda (v.H.v + 2 eta mu g.v + eta^2 V) g.
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, first_element, last_element, gradient):
+    """Fill ``gradient`` with g = dV/dq of one constraint over elements
+    [first_element, last_element); return (V, Vd = g.v, v.H.v)."""
+    gradient[:] = 0.0
+    measure = 0.0
+    quadratic_rate = 0.0
+    for e in range(first_element, last_element):
+        for p in range(qp_weight.shape[0]):
+            w = qp_weight[p]
+            xs = 0.0
+            ys = 0.0
+            xs_dot = 0.0
+            ys_dot = 0.0
+            for k in range(4):
+                xs += dphi[p, k] * q[x_dofs[e, k]]
+                ys += dphi[p, k] * q[y_dofs[e, k]]
+                xs_dot += dphi[p, k] * v[x_dofs[e, k]]
+                ys_dot += dphi[p, k] * v[y_dofs[e, k]]
+            measure += w * (xs * xs + ys * ys - 1.0)
+            quadratic_rate += 2.0 * w * (xs_dot * xs_dot + ys_dot * ys_dot)
+            for k in range(4):
+                gradient[x_dofs[e, k]] += 2.0 * w * xs * dphi[p, k]
+                gradient[y_dofs[e, k]] += 2.0 * w * ys * dphi[p, k]
+    rate = 0.0
+    for i in range(gradient.shape[0]):
+        rate += gradient[i] * v[i]
+    return measure, rate, quadratic_rate
+
+
+@njit(cache=True)
+def hessian_times(u, x_dofs, y_dofs, qp_weight, dphi, first_element, last_element, out):
+    """out = H u with H = d2V/dq2 = 2 int phi'^T phi' over the constraint's elements."""
+    out[:] = 0.0
+    for e in range(first_element, last_element):
+        for p in range(qp_weight.shape[0]):
+            w = qp_weight[p]
+            xs = 0.0
+            ys = 0.0
+            for k in range(4):
+                xs += dphi[p, k] * u[x_dofs[e, k]]
+                ys += dphi[p, k] * u[y_dofs[e, k]]
+            for k in range(4):
+                out[x_dofs[e, k]] += 2.0 * w * xs * dphi[p, k]
+                out[y_dofs[e, k]] += 2.0 * w * ys * dphi[p, k]
+
+
+@njit(cache=True)
+def add_hessian(scale, x_dofs, y_dofs, slope_element, first_element, last_element, matrix):
+    """matrix += scale * H, assembled from the element slope matrix int phi'^T phi'."""
+    for e in range(first_element, last_element):
+        for k in range(4):
+            for j in range(4):
+                h = 2.0 * scale * slope_element[k, j]
+                matrix[x_dofs[e, k], x_dofs[e, j]] += h
+                matrix[y_dofs[e, k], y_dofs[e, j]] += h
+
+
+@njit(cache=True)
+def add_inextensibility_penalty(
+    q,
+    v,
+    x_dofs,
+    y_dofs,
+    qp_weight,
+    dphi,
+    slope_element,
+    constraint_elements,
+    penalty_lambda,
+    eta,
+    mu,
+    force,
+    mass,
+    dforce_dq,
+    dforce_dv,
+    with_jacobian,
+):
+    """Eq. 3.42 for every constraint; ``constraint_elements`` holds the element bounds
+    (c + 1 entries for c constraints). Adds lambda g g^T to ``mass``."""
+    m = q.shape[0]
+    g = np.empty(m)
+    hv = np.empty(m)
+    for c in range(constraint_elements.shape[0] - 1):
+        e0 = constraint_elements[c]
+        e1 = constraint_elements[c + 1]
+        measure, rate, quadratic_rate = constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, e0, e1, g)
+        strength = quadratic_rate + 2.0 * eta * mu * rate + eta * eta * measure
+        for i in range(m):
+            force[i] -= penalty_lambda * strength * g[i]
+            for j in range(m):
+                mass[i, j] += penalty_lambda * g[i] * g[j]
+        if with_jacobian:
+            hessian_times(v, x_dofs, y_dofs, qp_weight, dphi, e0, e1, hv)
+            # d/dq: -lambda [g (2 eta mu H v + eta^2 g)^T + strength H]
+            # d/dv: -lambda g (2 H v + 2 eta mu g)^T
+            for i in range(m):
+                for j in range(m):
+                    dforce_dq[i, j] -= penalty_lambda * g[i] * (2.0 * eta * mu * hv[j] + eta * eta * g[j])
+                    dforce_dv[i, j] -= penalty_lambda * g[i] * (2.0 * hv[j] + 2.0 * eta * mu * g[j])
+            add_hessian(-penalty_lambda * strength, x_dofs, y_dofs, slope_element, e0, e1, dforce_dq)
+
+
+@njit(cache=True)
+def subtract_mass_derivative(
+    q, acceleration, x_dofs, y_dofs, qp_weight, dphi, slope_element, constraint_elements, penalty_lambda, dforce_dq
+):
+    """The mass matrix depends on q through lambda g g^T, so the Jacobian of the explicit
+    form a = M(q)^-1 F needs dF/dq - d(M a)/dq, with
+    d(lambda g (g.a))/dq = lambda [(g.a) H + g (H a)^T]."""
+    m = q.shape[0]
+    g = np.empty(m)
+    ha = np.empty(m)
+    for c in range(constraint_elements.shape[0] - 1):
+        e0 = constraint_elements[c]
+        e1 = constraint_elements[c + 1]
+        constraint_gradient(q, acceleration, x_dofs, y_dofs, qp_weight, dphi, e0, e1, g)
+        ga = 0.0
+        for i in range(m):
+            ga += g[i] * acceleration[i]
+        hessian_times(acceleration, x_dofs, y_dofs, qp_weight, dphi, e0, e1, ha)
+        for i in range(m):
+            for j in range(m):
+                dforce_dq[i, j] -= penalty_lambda * g[i] * ha[j]
+        add_hessian(-penalty_lambda * ga, x_dofs, y_dofs, slope_element, e0, e1, dforce_dq)
+
+
+@njit(cache=True)
+def local_stretch(q, x_dofs, y_dofs, dphi_samples):
+    """max over sample points of | |r'| - 1 | for one leg (dphi_samples: (S, 4))."""
+    worst = 0.0
+    for e in range(x_dofs.shape[0]):
+        for p in range(dphi_samples.shape[0]):
+            xs = 0.0
+            ys = 0.0
+            for k in range(4):
+                xs += dphi_samples[p, k] * q[x_dofs[e, k]]
+                ys += dphi_samples[p, k] * q[y_dofs[e, k]]
+            stretch = abs(np.sqrt(xs * xs + ys * ys) - 1.0)
+            if stretch > worst:
+                worst = stretch
+    return worst

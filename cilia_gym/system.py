@@ -1,0 +1,502 @@
+"""The assembled equations of motion M(q) qdd = F(q, qdot) of a scene (thesis Eq. 3.57).
+
+A scene is compiled into a :class:`Model` (a NamedTuple of arrays and numbers, so numba
+can take it) holding only what the scene has: component flags switch whole kernels off,
+and a clamped leg base or an absent/clamped body removes those unknowns from the state.
+
+State layout (``y = [q, qdot]``, ``nq = N * m_free + body_dofs``)::
+
+    q = [leg_0 free unknowns, ..., leg_{N-1} free unknowns, (X_body, Y_body, theta)]
+
+where a leg's free unknowns are its 4n nodal unknowns (:mod:`cilia_gym.fem`) from local
+index ``first_dof`` on (0 for a spring-mounted base, 4 for a clamped base).
+
+:func:`accelerations` gives qdd (the explicit ODE y' = (qdot, qdd) used by every
+integrator); :func:`jacobian_blocks` gives dF/dq, dF/dqdot and M in the block structure
+used by :mod:`cilia_gym.linalg`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .linalg import lu_factor, lu_solve, structured_factor, structured_solve
+from .physics.actuation import add_base_moment, add_rate_controller
+from .physics.body import add_body_inertial_terms, add_point_force_on_body, body_point
+from .physics.contact import body_contact_force, tip_contact_force
+from .physics.filament import add_bending, add_gravity, add_internal_shear, add_tip_load, add_viscous_damping
+from .physics.inextensibility import add_inextensibility_penalty, subtract_mass_derivative
+from .physics.springs import spring_force
+
+BODY_NONE = 0
+BODY_CLAMPED = 1
+BODY_FREE = 2
+
+
+class Model(NamedTuple):
+    """Everything the kernels need about a scene (built by :mod:`cilia_gym.scene`)."""
+
+    # finite elements (see HermiteMesh)
+    x_dofs: np.ndarray
+    y_dofs: np.ndarray
+    qp_weight: np.ndarray
+    dphi: np.ndarray
+    ddphi: np.ndarray
+    leg_mass: np.ndarray
+    bending: np.ndarray
+    gravity_load: np.ndarray
+    slope_element: np.ndarray
+    constraint_elements: np.ndarray
+    # legs
+    legs: int
+    first_dof: int
+    clamped_q: np.ndarray  # (N, 4) values of the clamped base unknowns
+    density: float
+    bending_rigidity: float
+    damping: float
+    filament_spacing: float
+    penalty_lambda: float
+    penalty_eta: float
+    penalty_mu: float
+    # components present in the scene
+    has_gravity: bool
+    gravity: float
+    has_shear: bool
+    has_tip_load: bool
+    tip_force: np.ndarray  # (2,)
+    has_rate_control: bool
+    has_base_moment: bool
+    has_tip_contact: bool
+    terrain: np.ndarray
+    contact_epsilon: float
+    contact_nu: float
+    has_springs: bool
+    alpha: float
+    alpha_length: float
+    beta: float
+    beta_length: float
+    body_mode: int
+    body_mass: float
+    body_inertia: float
+    attachment_offsets: np.ndarray  # (N+2, 2) r_{B_i C}(0), Eq. 3.4
+    fixed_attachments: np.ndarray  # (N+2, 2) attachment points of a clamped body
+    has_body_contact: bool
+    contact_point_offsets: np.ndarray  # (2, 2) P1, P2 relative to the centre of mass, Eq. 3.51
+    # interface of the structured solver
+    interface: np.ndarray  # leg-local indices of the interface unknowns (X(0), Y(0)) or empty
+    interior: np.ndarray  # leg-local indices of the other free unknowns
+
+
+class Inputs(NamedTuple):
+    """Actuation held constant over an integration interval."""
+
+    base_moment: np.ndarray  # (N,) given base moments M0_i [N m]
+    rate_target: np.ndarray  # (N,) target basal rates of the P-law [rad/s] (thesis: -omega)
+    rate_gain: np.ndarray  # (N,) P-law gains Kp_i [N m s] (0 = passive leg)
+    shear_resultant: np.ndarray  # (N, E, Q) F(s) = -int_s^l f at the quadrature points
+
+
+@njit(cache=True)
+def leg_dofs(model):
+    return model.x_dofs.shape[0] * 4 + 4
+
+
+@njit(cache=True)
+def state_sizes(model):
+    """(free unknowns per leg, body unknowns, nq)."""
+    free = leg_dofs(model) - model.first_dof
+    body = 3 if model.body_mode == BODY_FREE else 0
+    return free, body, model.legs * free + body
+
+
+@njit(cache=True)
+def unpack_state(model, y):
+    """Full leg arrays (N, 4n) of positions and velocities, and body pose and velocity."""
+    m = leg_dofs(model)
+    free, body, nq = state_sizes(model)
+    q_legs = np.empty((model.legs, m))
+    v_legs = np.zeros((model.legs, m))
+    for k in range(model.legs):
+        for d in range(model.first_dof):
+            q_legs[k, d] = model.clamped_q[k, d]
+        for d in range(model.first_dof, m):
+            q_legs[k, d] = y[k * free + d - model.first_dof]
+            v_legs[k, d] = y[nq + k * free + d - model.first_dof]
+    body_q = np.zeros(3)
+    body_v = np.zeros(3)
+    if body == 3:
+        for a in range(3):
+            body_q[a] = y[model.legs * free + a]
+            body_v[a] = y[nq + model.legs * free + a]
+    return q_legs, v_legs, body_q, body_v
+
+
+@njit(cache=True)
+def attachment_point(model, body_q, i):
+    """Attachment point B_{i+1} (i = 0..N+1) and d(point)/d theta (Eqs. 3.3-3.4)."""
+    if model.body_mode == BODY_FREE:
+        return body_point(body_q, model.attachment_offsets[i, 0], model.attachment_offsets[i, 1])
+    return model.fixed_attachments[i, 0], model.fixed_attachments[i, 1], 0.0, 0.0
+
+
+@njit(cache=True)
+def evaluate(model, inputs, y, with_jacobian):
+    """Generalised forces, mass matrices and (optionally) their derivatives.
+
+    Returns (leg_force (N, m), leg_mass (N, m, m), leg_dq, leg_dv (N, m, m),
+    body_force (3,), interface_mass, interface_dq, interface_dv (nI, nI),
+    tip_contact (N,) bool, body_contact (2,) bool). ``leg_force`` is the complete force on
+    the leg unknowns; the interface arrays hold the body's own terms and the derivatives
+    of every spring term (including those on a leg's own base unknowns).
+    """
+    m = leg_dofs(model)
+    legs = model.legs
+    q_legs, v_legs, body_q, body_v = unpack_state(model, y)
+    leg_force = np.zeros((legs, m))
+    leg_mass = np.empty((legs, m, m))
+    jm = m if with_jacobian else 1
+    leg_dq = np.zeros((legs, jm, jm))
+    leg_dv = np.zeros((legs, jm, jm))
+    p = model.interface.shape[0]
+    body = 3 if model.body_mode == BODY_FREE else 0
+    n_interface = legs * p + body
+    body_force = np.zeros(3)
+    interface_mass = np.zeros((n_interface, n_interface))
+    interface_dq = np.zeros((n_interface, n_interface))
+    interface_dv = np.zeros((n_interface, n_interface))
+    tip_contact = np.zeros(legs, dtype=np.bool_)
+    body_contact = np.zeros(2, dtype=np.bool_)
+    tip = m - 4
+    d_pos = np.empty((2, 2))
+    d_vel = np.empty((2, 2))
+
+    for k in range(legs):
+        q = q_legs[k]
+        v = v_legs[k]
+        force = leg_force[k]
+        mass = leg_mass[k]
+        dq = leg_dq[k]
+        dv = leg_dv[k]
+        for i in range(m):
+            for j in range(m):
+                mass[i, j] = model.density * model.leg_mass[i, j]
+        add_bending(q, model.bending, model.bending_rigidity, force, dq, with_jacobian)
+        if model.damping != 0.0:
+            add_viscous_damping(v, model.leg_mass, model.damping, force, dv, with_jacobian)
+        if model.has_gravity:
+            add_gravity(model.gravity_load, model.density, model.gravity, force)
+        if model.has_shear:
+            add_internal_shear(
+                q, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi, model.ddphi,
+                inputs.shear_resultant[k], model.filament_spacing, force, dq, with_jacobian,
+            )
+        add_inextensibility_penalty(
+            q, v, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi, model.slope_element,
+            model.constraint_elements, model.penalty_lambda, model.penalty_eta, model.penalty_mu,
+            force, mass, dq, dv, with_jacobian,
+        )
+        if model.has_tip_load:
+            add_tip_load(model.tip_force[0], model.tip_force[1], tip, force)
+        if model.has_base_moment:
+            add_base_moment(q, inputs.base_moment[k], force, dq, with_jacobian)
+        if model.has_rate_control and inputs.rate_gain[k] != 0.0:
+            add_rate_controller(q, v, inputs.rate_target[k], inputs.rate_gain[k], force, dq, dv, with_jacobian)
+        if model.has_tip_contact:
+            fx, fy, touching = tip_contact_force(
+                q[tip], q[tip + 2], v[tip], v[tip + 2], model.terrain,
+                model.contact_epsilon, model.contact_nu, d_pos, d_vel,
+            )
+            tip_contact[k] = touching
+            if touching:
+                force[tip] += fx
+                force[tip + 2] += fy
+                if with_jacobian:
+                    for a in range(2):
+                        for b in range(2):
+                            dq[tip + 2 * a, tip + 2 * b] += d_pos[a, b]
+                            dv[tip + 2 * a, tip + 2 * b] += d_vel[a, b]
+
+    if model.has_springs:
+        add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq, with_jacobian)
+
+    if body == 3:
+        b0 = legs * p
+        bf = body_force
+        bdq = interface_dq[b0:b0 + 3, b0:b0 + 3]
+        bdv = interface_dv[b0:b0 + 3, b0:b0 + 3]
+        interface_mass[b0, b0] = model.body_mass
+        interface_mass[b0 + 1, b0 + 1] = model.body_mass
+        interface_mass[b0 + 2, b0 + 2] = model.body_inertia
+        add_body_inertial_terms(
+            body_v, model.body_mass, model.damping, model.gravity if model.has_gravity else 0.0,
+            bf, bdv, with_jacobian,
+        )
+        if model.has_body_contact:
+            for c in range(2):
+                # Eq. 3.52: P1 can touch only when theta <= 0, P2 only when theta >= 0
+                if (c == 0 and body_q[2] > 0.0) or (c == 1 and body_q[2] < 0.0):
+                    continue
+                ox = model.contact_point_offsets[c, 0]
+                oy = model.contact_point_offsets[c, 1]
+                px, py, _, _ = body_point(body_q, ox, oy)
+                fx, fy, touching = body_contact_force(px, py, model.terrain, model.contact_epsilon, d_pos)
+                body_contact[c] = touching
+                if touching:
+                    add_point_force_on_body(body_q, ox, oy, fx, fy, d_pos, bf, bdq, with_jacobian)
+
+    return (
+        leg_force, leg_mass, leg_dq, leg_dv,
+        body_force, interface_mass, interface_dq, interface_dv,
+        tip_contact, body_contact,
+    )
+
+
+@njit(cache=True)
+def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq, with_jacobian):
+    """Alpha springs B_1 - leg_1 - ... - leg_N - B_{N+2} and beta springs leg_i - B_{i+1}
+    (Eqs. 3.17-3.20); their reactions act on the body points (Eqs. 3.49-3.50).
+
+    Every force lands on leg base unknowns X(0) = q[0], Y(0) = q[2] (interface entries
+    2k, 2k+1) and on the body (interface entries 2N..2N+2).
+    """
+    legs = model.legs
+    free_body = model.body_mode == BODY_FREE
+    b0 = 2 * legs
+    stiffness = np.empty((2, 2))
+    n_springs = 2 * legs + 1
+    for s in range(n_springs):
+        if s <= legs:  # alpha springs: s = 0 .. N
+            leg_a = s - 1
+            leg_b = s if s < legs else -1
+            attach = 0 if s == 0 else (legs + 1 if s == legs else -1)
+            k_s = model.alpha
+            rest = model.alpha_length
+        else:  # beta springs: leg i to B_{i+1}
+            leg_a = s - legs - 1
+            leg_b = -1
+            attach = leg_a + 1
+            k_s = model.beta
+            rest = model.beta_length
+        if leg_a < 0:  # B_1 - leg_1: orient as leg_1 - B_1
+            leg_a = leg_b
+            leg_b = -1
+        ax = q_legs[leg_a, 0]
+        ay = q_legs[leg_a, 2]
+        if leg_b >= 0:
+            bx = q_legs[leg_b, 0]
+            by = q_legs[leg_b, 2]
+        else:
+            bx, by, _, _ = attachment_point(model, body_q, attach)
+        fx, fy = spring_force(ax, ay, bx, by, k_s, rest, stiffness)
+        leg_force[leg_a, 0] += fx
+        leg_force[leg_a, 2] += fy
+        if leg_b >= 0:
+            leg_force[leg_b, 0] -= fx
+            leg_force[leg_b, 2] -= fy
+        elif free_body:
+            # the reaction -F on the attachment point B has dF_B/dB = K as well
+            add_point_force_on_body(
+                body_q, model.attachment_offsets[attach, 0], model.attachment_offsets[attach, 1],
+                -fx, -fy, stiffness, body_force, interface_dq[b0:b0 + 3, b0:b0 + 3], with_jacobian,
+            )
+        if with_jacobian:
+            for i in range(2):
+                for j in range(2):
+                    interface_dq[2 * leg_a + i, 2 * leg_a + j] += stiffness[i, j]
+            if leg_b >= 0:
+                for i in range(2):
+                    for j in range(2):
+                        interface_dq[2 * leg_a + i, 2 * leg_b + j] -= stiffness[i, j]
+                        interface_dq[2 * leg_b + i, 2 * leg_a + j] -= stiffness[i, j]
+                        interface_dq[2 * leg_b + i, 2 * leg_b + j] += stiffness[i, j]
+            elif free_body:
+                # force on the leg depends on the body through the attachment point:
+                # dF_leg/dq_b = -K dB/dq_b, and the reaction on the body: dQ/dp_leg = -(dB/dq_b)^T K
+                _, _, drx, dry = attachment_point(model, body_q, attach)
+                for i in range(2):
+                    row = 2 * leg_a + i
+                    interface_dq[row, b0] -= stiffness[i, 0]
+                    interface_dq[row, b0 + 1] -= stiffness[i, 1]
+                    interface_dq[row, b0 + 2] -= stiffness[i, 0] * drx + stiffness[i, 1] * dry
+                for j in range(2):
+                    col = 2 * leg_a + j
+                    interface_dq[b0, col] -= stiffness[0, j]
+                    interface_dq[b0 + 1, col] -= stiffness[1, j]
+                    interface_dq[b0 + 2, col] -= drx * stiffness[0, j] + dry * stiffness[1, j]
+
+
+@njit(cache=True)
+def leg_accelerations(model, leg_force, leg_mass):
+    """Solve M_leg a = F on each leg's free unknowns; returns full (N, 4n) accelerations."""
+    m = leg_dofs(model)
+    f0 = model.first_dof
+    free = m - f0
+    acceleration = np.zeros((model.legs, m))
+    block = np.empty((free, free))
+    pivots = np.empty(free, dtype=np.int64)
+    rhs = np.empty(free)
+    for k in range(model.legs):
+        for i in range(free):
+            rhs[i] = leg_force[k, f0 + i]
+            for j in range(free):
+                block[i, j] = leg_mass[k, f0 + i, f0 + j]
+        lu_factor(block, pivots)
+        lu_solve(block, pivots, rhs)
+        for i in range(free):
+            acceleration[k, f0 + i] = rhs[i]
+    return acceleration
+
+
+@njit(cache=True)
+def rhs(model, inputs, y):
+    """y' = (qdot, M(q)^-1 F(q, qdot)) for the state layout of this module."""
+    free, body, nq = state_sizes(model)
+    f0 = model.first_dof
+    (leg_force, leg_mass, _, _, body_force, interface_mass, _, _, _, _) = evaluate(model, inputs, y, False)
+    acceleration = leg_accelerations(model, leg_force, leg_mass)
+    out = np.empty(2 * nq)
+    out[:nq] = y[nq:]
+    for k in range(model.legs):
+        for i in range(free):
+            out[nq + k * free + i] = acceleration[k, f0 + i]
+    if body == 3:
+        b0 = model.legs * model.interface.shape[0]
+        for a in range(3):
+            out[nq + model.legs * free + a] = body_force[a] / interface_mass[b0 + a, b0 + a]
+    return out
+
+
+@njit(cache=True)
+def newton_blocks(model, inputs, y):
+    """Jacobian of the explicit ODE in factored-friendly form.
+
+    Returns (leg_mass, leg_dv, leg_stiffness) restricted to the free unknowns (N, mf, mf)
+    and (interface_mass, interface_dv, interface_stiffness) where
+    ``stiffness = dF/dq - d(M a)/dq`` so that the ODE Jacobian is
+    [[0, I], [M^-1 stiffness, M^-1 dF/dv]].
+    """
+    m = leg_dofs(model)
+    f0 = model.first_dof
+    free = m - f0
+    (leg_force, leg_mass, leg_dq, leg_dv, _, interface_mass, interface_dq, interface_dv, _, _) = evaluate(
+        model, inputs, y, True
+    )
+    acceleration = leg_accelerations(model, leg_force, leg_mass)
+    q_legs, _, _, _ = unpack_state(model, y)
+    for k in range(model.legs):
+        subtract_mass_derivative(
+            q_legs[k], acceleration[k], model.x_dofs, model.y_dofs, model.qp_weight, model.dphi,
+            model.slope_element, model.constraint_elements, model.penalty_lambda, leg_dq[k],
+        )
+    return (
+        np.ascontiguousarray(leg_mass[:, f0:, f0:]),
+        np.ascontiguousarray(leg_dv[:, f0:, f0:]),
+        np.ascontiguousarray(leg_dq[:, f0:, f0:]),
+        interface_mass,
+        interface_dv,
+        interface_dq,
+    )
+
+
+@njit(cache=True)
+def interface_positions(model):
+    """(N, p) position of each leg's interface unknowns in the interface system."""
+    p = model.interface.shape[0]
+    out = np.empty((model.legs, p), dtype=np.int64)
+    for k in range(model.legs):
+        for j in range(p):
+            out[k, j] = k * p + j
+    return out
+
+
+@njit(cache=True)
+def newton_factor(model, blocks, c):
+    """Factor E(c) = c^2 M - c dF/dv - stiffness: the Newton matrix (c I - J) of the
+    first-order system reduced to the positions (multiplied by M)."""
+    leg_mass, leg_dv, leg_stiffness, interface_mass, interface_dv, interface_stiffness = blocks
+    e_legs = c * c * leg_mass - c * leg_dv - leg_stiffness
+    e_interface = c * c * interface_mass - c * interface_dv - interface_stiffness
+    return structured_factor(e_legs, model.interface, model.interior, e_interface, interface_positions(model)), e_legs
+
+
+@njit(cache=True)
+def newton_solve(model, blocks, factor, c, b):
+    """Solve (c I - J) x = b for the first-order system, b = [b_q, b_v] (state layout).
+
+    With J = [[0, I], [A_q, A_v]]: E(c) x_q = M (b_v + c b_q) - dF/dv b_q, x_v = c x_q - b_q.
+    """
+    leg_mass, leg_dv, _, interface_mass, interface_dv, _ = blocks
+    structured, e_legs = factor
+    free, body, nq = state_sizes(model)
+    legs = model.legs
+    p = model.interface.shape[0]
+    n_interface = legs * p + body
+    rhs_legs = np.zeros((legs, free), dtype=factor[1].dtype)
+    rhs_interface = np.zeros(n_interface, dtype=factor[1].dtype)
+    for k in range(legs):
+        o = k * free
+        for i in range(free):
+            acc = 0.0 * c
+            for j in range(free):
+                acc += leg_mass[k, i, j] * (b[nq + o + j] + c * b[o + j]) - leg_dv[k, i, j] * b[o + j]
+            rhs_legs[k, i] = acc
+        for j in range(p):
+            rhs_interface[k * p + j] = rhs_legs[k, model.interface[j]]
+    if body == 3:
+        b0 = legs * p
+        o = legs * free
+        for a in range(3):
+            acc = 0.0 * c
+            for j in range(3):
+                acc += interface_mass[b0 + a, b0 + j] * (b[nq + o + j] + c * b[o + j])
+                acc -= interface_dv[b0 + a, b0 + j] * b[o + j]
+            rhs_interface[b0 + a] = acc
+    structured_solve(e_legs, model.interface, model.interior, interface_positions(model), structured,
+                     rhs_legs, rhs_interface)
+    x = np.empty(2 * nq, dtype=factor[1].dtype)
+    for k in range(legs):
+        for i in range(free):
+            x[k * free + i] = rhs_legs[k, i]
+    if body == 3:
+        for a in range(3):
+            x[legs * free + a] = rhs_interface[legs * p + a]
+    for i in range(nq):
+        x[nq + i] = c * x[i] - b[i]
+    return x
+
+
+@njit(cache=True)
+def dense_jacobian(model, inputs, y):
+    """Full Jacobian of y' = rhs(y) as a dense matrix (for scipy's solvers and tests)."""
+    free, body, nq = state_sizes(model)
+    blocks = newton_blocks(model, inputs, y)
+    leg_mass, leg_dv, leg_stiffness, interface_mass, interface_dv, interface_stiffness = blocks
+    legs = model.legs
+    p = model.interface.shape[0]
+    mass = np.zeros((nq, nq))
+    d_q = np.zeros((nq, nq))
+    d_v = np.zeros((nq, nq))
+    index = np.empty(legs * p + body, dtype=np.int64)
+    for k in range(legs):
+        o = k * free
+        mass[o:o + free, o:o + free] = leg_mass[k]
+        d_q[o:o + free, o:o + free] = leg_stiffness[k]
+        d_v[o:o + free, o:o + free] = leg_dv[k]
+        for j in range(p):
+            index[k * p + j] = o + model.interface[j]
+    for a in range(body):
+        index[legs * p + a] = legs * free + a
+    for i in range(index.shape[0]):
+        for j in range(index.shape[0]):
+            mass[index[i], index[j]] += interface_mass[i, j]
+            d_q[index[i], index[j]] += interface_stiffness[i, j]
+            d_v[index[i], index[j]] += interface_dv[i, j]
+    jac = np.zeros((2 * nq, 2 * nq))
+    for i in range(nq):
+        jac[i, nq + i] = 1.0
+    jac[nq:, :nq] = np.linalg.solve(mass, d_q)
+    jac[nq:, nq:] = np.linalg.solve(mass, d_v)
+    return jac
