@@ -11,8 +11,8 @@ The step-size controller, error estimate, Newton iteration and dense output foll
 Hairer & Wanner, Solving ODEs II, Sec. IV.8 as implemented in scipy's ``Radau``. What
 differs is the linear algebra: each Newton system (c I - J) of the first-order system is
 reduced to the positions, E(c) = c^2 M - c dF/dv - dF/dq (size nq instead of 2 nq), and
-solved by block elimination over legs (:mod:`cilia_gym.linalg`). The collocation Newton
-loop runs in numba.
+solved by block elimination over legs (:mod:`cilia_gym.linalg`). The whole step loop runs
+in numba (one call per integration interval), so Python overhead is paid once per call.
 """
 
 from __future__ import annotations
@@ -135,21 +135,212 @@ def collocation(model, inputs, y, h, z0, scale, tol, blocks, factor_real, factor
     return converged, iterations, z, rate, evals
 
 
-def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
-    if error_norm_old is None or h_abs_old is None or error_norm == 0:
+
+@njit(cache=True)
+def predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
+    """Predictive (Gustafsson) step-size factor; ``h_abs_old < 0`` means no history."""
+    if error_norm_old < 0.0 or h_abs_old < 0.0 or error_norm == 0.0:
         multiplier = 1.0
     else:
         multiplier = h_abs / h_abs_old * (error_norm_old / error_norm) ** 0.25
-    with np.errstate(divide="ignore"):
-        return min(1.0, multiplier) * error_norm**-0.25
+    if error_norm == 0.0:
+        return MAX_FACTOR
+    return min(1.0, multiplier) * error_norm**-0.25
+
+
+@njit(cache=True)
+def initial_step(model, inputs, y, f, rtol, atol):
+    """Hairer's starting-step heuristic (scipy's select_initial_step for order 5)."""
+    scale = atol + np.abs(y) * rtol
+    d0 = rms_norm(y / scale)
+    d1 = rms_norm(f / scale)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    f1 = rhs(model, inputs, y + h0 * f)
+    d2 = rms_norm((f1 - f) / scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** 0.25
+    return min(100.0 * h0, h1)
+
+
+# status codes of radau_integrate
+OK = 0
+STEP_UNDERFLOW = 1
+NON_FINITE = 2
+MAX_STEPS = 3
+SINGULAR = 4
+STATUS_TEXT = {
+    STEP_UNDERFLOW: "step size underflow",
+    NON_FINITE: "non-finite state",
+    MAX_STEPS: "max steps",
+    SINGULAR: "singular Newton matrix",
+}
+# indices of the statistics array
+STAT_STEPS, STAT_REJECTED, STAT_RHS, STAT_JAC, STAT_LU, STAT_SOLVES, STAT_NEWTON_FAIL = range(7)
+
+
+@njit(cache=True)
+def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_step, max_steps, stats):
+    """Integrate y' = rhs(y) from t to t_end with inputs held constant.
+
+    ``t_out`` (sorted, within [t, t_end]) are the output times (dense output). ``h_abs``
+    <= 0 asks for an automatic first step. ``stats`` (7 ints) is updated in place.
+    Returns (status, t, y, h_abs, outputs (len(t_out), n), number of outputs filled).
+    """
+    n = y.shape[0]
+    out = np.empty((t_out.shape[0], n))
+    filled = 0
+    while filled < t_out.shape[0] and t_out[filled] <= t:
+        out[filled] = y
+        filled += 1
+    newton_tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, rtol**0.5))
+    f = rhs(model, inputs, y)
+    stats[STAT_RHS] += 1
+    if h_abs <= 0.0:
+        h_abs = initial_step(model, inputs, y, f, rtol, atol)
+        stats[STAT_RHS] += 1
+    blocks = newton_blocks(model, inputs, y)
+    stats[STAT_JAC] += 1
+    current_jac = True
+    h_abs_old = -1.0
+    error_norm_old = -1.0
+    have_dense = False
+    dense_t = t
+    dense_h = 1.0
+    dense_y = y.copy()
+    dense_q = np.zeros((n, 3))
+    factor_h = -1.0
+    factor_real = newton_factor(model, blocks, 1.0)
+    factor_complex = newton_factor(model, blocks, 1.0 + 0.0j)
+    steps_here = 0
+    while t < t_end:
+        if stats[STAT_STEPS] >= max_steps:
+            return MAX_STEPS, t, y, h_abs, out, filled
+        min_step = 10.0 * (np.nextafter(t, np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+            h_abs_old = -1.0
+            error_norm_old = -1.0
+        elif h_abs < min_step:
+            h_abs = min_step
+            h_abs_old = -1.0
+            error_norm_old = -1.0
+        rejected = False
+        while True:
+            if h_abs < min_step:
+                return STEP_UNDERFLOW, t, y, h_abs, out, filled
+            t_new = min(t + h_abs, t_end)
+            h = t_new - t
+            h_abs = h
+            z0 = np.zeros((3, n))
+            if have_dense:
+                for i in range(3):
+                    x = (t + h * NODES[i] - dense_t) / dense_h
+                    for j in range(n):
+                        z0[i, j] = dense_y[j] + x * (dense_q[j, 0] + x * (dense_q[j, 1] + x * dense_q[j, 2])) - y[j]
+            scale = atol + np.abs(y) * rtol
+            converged = False
+            n_iter = 0
+            rate = -1.0
+            z = z0
+            while not converged:
+                if factor_h != h:
+                    factor_real = newton_factor(model, blocks, MU_REAL / h)
+                    factor_complex = newton_factor(model, blocks, MU_COMPLEX / h)
+                    stats[STAT_LU] += 2
+                    factor_h = h
+                    if not (factor_real[0][5] and factor_complex[0][5]):
+                        return SINGULAR, t, y, h_abs, out, filled
+                converged, n_iter, z, rate, evals = collocation(
+                    model, inputs, y, h, z0, scale, newton_tol, blocks, factor_real, factor_complex,
+                    MU_REAL, MU_COMPLEX, TI, T,
+                )
+                stats[STAT_RHS] += evals
+                stats[STAT_SOLVES] += 2 * n_iter
+                if not converged:
+                    stats[STAT_NEWTON_FAIL] += 1
+                    if current_jac:
+                        break
+                    blocks = newton_blocks(model, inputs, y)
+                    stats[STAT_JAC] += 1
+                    current_jac = True
+                    factor_h = -1.0
+            if not converged:
+                h_abs *= 0.5
+                factor_h = -1.0
+                stats[STAT_REJECTED] += 1
+                continue
+            y_new = y + z[2]
+            ze = (z[0] * ERROR_WEIGHTS[0] + z[1] * ERROR_WEIGHTS[1] + z[2] * ERROR_WEIGHTS[2]) / h
+            error = newton_solve(model, blocks, factor_real, MU_REAL / h, f + ze)
+            stats[STAT_SOLVES] += 1
+            scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
+            error_norm = rms_norm(error / scale)
+            safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
+            if rejected and error_norm > 1.0:
+                error = newton_solve(model, blocks, factor_real, MU_REAL / h, rhs(model, inputs, y + error) + ze)
+                stats[STAT_RHS] += 1
+                stats[STAT_SOLVES] += 1
+                error_norm = rms_norm(error / scale)
+            if not np.isfinite(error_norm):
+                error_norm = np.inf
+            if error_norm > 1.0:
+                factor = predict_factor(h_abs, h_abs_old, error_norm, error_norm_old)
+                h_abs *= max(MIN_FACTOR, safety * factor)
+                factor_h = -1.0
+                rejected = True
+                stats[STAT_REJECTED] += 1
+                continue
+            break
+
+        recompute_jac = n_iter > 2 and rate > 1e-3
+        factor = min(MAX_FACTOR, safety * predict_factor(h_abs, h_abs_old, error_norm, error_norm_old))
+        if not recompute_jac and factor < 1.2:
+            factor = 1.0
+        else:
+            factor_h = -1.0
+        f_new = rhs(model, inputs, y_new)
+        stats[STAT_RHS] += 1
+        if not (np.all(np.isfinite(y_new)) and np.all(np.isfinite(f_new))):
+            return NON_FINITE, t, y, h_abs, out, filled
+        if recompute_jac:
+            blocks = newton_blocks(model, inputs, y_new)
+            stats[STAT_JAC] += 1
+            current_jac = True
+        else:
+            current_jac = False
+        h_abs_old = h_abs
+        error_norm_old = error_norm
+        # dense output: collocation polynomial through y and the stage values
+        have_dense = True
+        dense_t = t
+        dense_h = h
+        dense_y = y
+        for j in range(n):
+            for c in range(3):
+                dense_q[j, c] = z[0, j] * DENSE[0, c] + z[1, j] * DENSE[1, c] + z[2, j] * DENSE[2, c]
+        t = t_new
+        y = y_new
+        f = f_new
+        h_abs = h_abs * factor
+        stats[STAT_STEPS] += 1
+        steps_here += 1
+        while filled < t_out.shape[0] and t_out[filled] <= t:
+            x = (t_out[filled] - dense_t) / dense_h
+            for j in range(n):
+                out[filled, j] = dense_y[j] + x * (dense_q[j, 0] + x * (dense_q[j, 1] + x * dense_q[j, 2]))
+            filled += 1
+    return OK, t, y, h_abs, out, filled
 
 
 @dataclass
 class RadauSolver:
-    """Radau IIA driver for one scene and one set of inputs (set ``inputs`` between calls).
+    """Radau IIA driver for one scene; inputs may change between :meth:`advance` calls.
 
-    ``advance(t_end, t_out)`` integrates from the current state to ``t_end`` and returns the
-    dense-output states at the requested times ``t_out`` (all within the interval).
+    Each call integrates with the inputs held constant (zero-order hold) and restarts the
+    step history, because the right-hand side jumps when the inputs change; the last step
+    size is kept.
     """
 
     model: object
@@ -159,190 +350,34 @@ class RadauSolver:
     rtol: float = 1e-4
     atol: float = 1e-7
     max_step: float = np.inf
-    first_step: float | None = None
     max_steps: int = 1_000_000
+    h_abs: float = 0.0
     stats: SolverStats = field(default_factory=SolverStats)
 
     def __post_init__(self):
         self.y = np.ascontiguousarray(self.y, dtype=float)
-        self.newton_tol = max(10 * np.finfo(float).eps / self.rtol, min(0.03, self.rtol**0.5))
-        self.f = self._rhs(self.y)
-        self.h_abs = self.first_step if self.first_step else self._initial_step()
-        self.h_abs_old = None
-        self.error_norm_old = None
-        self.blocks = self._jacobian(self.y)
-        self.current_jac = True
-        self.factors = None
-        self.factor_h = None
-        self.dense = None  # (t_old, h, y_old, Q)
-
-    # -- wrappers that count work ------------------------------------------------------
-    def _rhs(self, y):
-        self.stats.rhs_evals += 1
-        return rhs(self.model, self.inputs, y)
-
-    def _jacobian(self, y):
-        self.stats.jac_evals += 1
-        return newton_blocks(self.model, self.inputs, y)
-
-    def _factor(self, h):
-        self.stats.factorizations += 2
-        real = newton_factor(self.model, self.blocks, MU_REAL / h)
-        complex_ = newton_factor(self.model, self.blocks, MU_COMPLEX / h)
-        if not (real[0][-1] and complex_[0][-1]):
-            raise SimulationDiverged(f"singular Newton matrix at t = {self.t:.6g}", self.t, "singular Newton matrix")
-        return real, complex_
-
-    def _initial_step(self):
-        # Hairer's starting step heuristic (as scipy's select_initial_step, order 5)
-        scale = self.atol + np.abs(self.y) * self.rtol
-        d0 = rms_norm(self.y / scale)
-        d1 = rms_norm(self.f / scale)
-        h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-        y1 = self.y + h0 * self.f
-        f1 = self._rhs(y1)
-        d2 = rms_norm((f1 - self.f) / scale) / h0
-        if d1 <= 1e-15 and d2 <= 1e-15:
-            h1 = max(1e-6, h0 * 1e-3)
-        else:
-            h1 = (0.01 / max(d1, d2)) ** (1 / 4)
-        return min(100 * h0, h1)
-
-    def reset_inputs(self, inputs):
-        """Change the held inputs: the right-hand side jumps, so restart the step memory."""
-        self.inputs = inputs
-        self.f = self._rhs(self.y)
-        self.blocks = self._jacobian(self.y)
-        self.current_jac = True
-        self.factors = None
-        self.dense = None
-        self.h_abs_old = None
-        self.error_norm_old = None
-
-    # -- one step ------------------------------------------------------------------------
-    def step(self, t_bound: float) -> None:
-        t, y = self.t, self.y
-        min_step = 10 * abs(np.nextafter(t, np.inf) - t)
-        if self.h_abs > self.max_step:
-            h_abs, h_abs_old, error_norm_old = self.max_step, None, None
-        elif self.h_abs < min_step:
-            h_abs, h_abs_old, error_norm_old = min_step, None, None
-        else:
-            h_abs, h_abs_old, error_norm_old = self.h_abs, self.h_abs_old, self.error_norm_old
-        rejected = False
-        while True:
-            if h_abs < min_step:
-                raise SimulationDiverged(
-                    f"step size underflow at t = {t:.9g} (h = {h_abs:.3g}): the dynamics cannot be resolved",
-                    t,
-                    "step size underflow",
-                )
-            h = h_abs
-            t_new = t + h
-            if t_new > t_bound:
-                t_new = t_bound
-            h = t_new - t
-            h_abs = abs(h)
-            if self.dense is None:
-                z0 = np.zeros((3, y.shape[0]))
-            else:
-                z0 = self._dense_eval(t + h * NODES) - y
-            scale = self.atol + np.abs(y) * self.rtol
-            converged = False
-            while not converged:
-                if self.factors is None or self.factor_h != h:
-                    self.factors = self._factor(h)
-                    self.factor_h = h
-                converged, n_iter, z, rate, evals = collocation(
-                    self.model, self.inputs, y, h, z0, scale, self.newton_tol, self.blocks,
-                    self.factors[0], self.factors[1], MU_REAL, MU_COMPLEX, TI, T,
-                )
-                self.stats.rhs_evals += evals
-                self.stats.linear_solves += 2 * n_iter
-                if not converged:
-                    self.stats.newton_failures += 1
-                    if self.current_jac:
-                        break
-                    self.blocks = self._jacobian(y)
-                    self.current_jac = True
-                    self.factors = None
-            if not converged:
-                h_abs *= 0.5
-                self.factors = None
-                self.stats.rejected += 1
-                continue
-            y_new = y + z[-1]
-            ze = (z.T @ ERROR_WEIGHTS) / h
-            error = newton_solve(self.model, self.blocks, self.factors[0], MU_REAL / h, self.f + ze)
-            self.stats.linear_solves += 1
-            scale = self.atol + np.maximum(np.abs(y), np.abs(y_new)) * self.rtol
-            error_norm = rms_norm(error / scale)
-            safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
-            if rejected and error_norm > 1:
-                error = newton_solve(
-                    self.model, self.blocks, self.factors[0], MU_REAL / h, self._rhs(y + error) + ze
-                )
-                self.stats.linear_solves += 1
-                error_norm = rms_norm(error / scale)
-            if not np.isfinite(error_norm):
-                error_norm = np.inf
-            if error_norm > 1:
-                factor = _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old)
-                h_abs *= max(MIN_FACTOR, safety * factor)
-                self.factors = None
-                rejected = True
-                self.stats.rejected += 1
-                continue
-            break
-
-        recompute_jac = n_iter > 2 and rate > 1e-3
-        factor = _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old)
-        factor = min(MAX_FACTOR, safety * factor)
-        if not recompute_jac and factor < 1.2:
-            factor = 1.0
-        else:
-            self.factors = None
-        f_new = self._rhs(y_new)
-        if not np.all(np.isfinite(y_new)) or not np.all(np.isfinite(f_new)):
-            raise SimulationDiverged(f"non-finite state at t = {t_new:.9g}", t_new, "non-finite state")
-        if recompute_jac:
-            self.blocks = self._jacobian(y_new)
-            self.current_jac = True
-        else:
-            self.current_jac = False
-        self.h_abs_old = self.h_abs
-        self.error_norm_old = error_norm
-        self.h_abs = h_abs * factor
-        self.dense = (t, t_new - t, y, z.T @ DENSE)
-        self.t, self.y, self.f = t_new, y_new, f_new
-        self.stats.steps += 1
-
-    def _dense_eval(self, times):
-        t_old, h, y_old, q = self.dense
-        x = (np.atleast_1d(times) - t_old) / h
-        powers = np.cumprod(np.tile(x, (3, 1)), axis=0)  # x, x^2, x^3
-        return (q @ powers).T + y_old
+        self._counts = np.zeros(7, dtype=np.int64)
 
     def advance(self, t_end: float, t_out=()) -> np.ndarray:
         """Integrate to ``t_end``; return states (len(t_out), n) at the requested times."""
-        t_out = np.asarray(t_out, dtype=float)
-        out = np.empty((len(t_out), self.y.shape[0]))
+        t_out = np.ascontiguousarray(t_out, dtype=float)
         start = time.perf_counter()
-        i = 0
-        while i < len(t_out) and t_out[i] <= self.t:
-            out[i] = self.y
-            i += 1
-        while self.t < t_end:
-            if self.stats.steps >= self.max_steps:
-                raise SimulationDiverged(
-                    f"reached solver.max_steps = {self.max_steps} at t = {self.t:.6g}", self.t, "max steps"
-                )
-            self.step(t_end)
-            j = i
-            while j < len(t_out) and t_out[j] <= self.t:
-                j += 1
-            if j > i:
-                out[i:j] = self._dense_eval(t_out[i:j])
-                i = j
+        status, t, y, h_abs, out, filled = radau_integrate(
+            self.model, self.inputs, float(self.t), self.y, float(t_end), t_out,
+            float(self.rtol), float(self.atol), float(self.h_abs), float(self.max_step), int(self.max_steps), self._counts,
+        )
         self.stats.wall_s += time.perf_counter() - start
+        c = self._counts
+        self.stats.steps, self.stats.rejected = int(c[STAT_STEPS]), int(c[STAT_REJECTED])
+        self.stats.rhs_evals, self.stats.jac_evals = int(c[STAT_RHS]), int(c[STAT_JAC])
+        self.stats.factorizations, self.stats.linear_solves = int(c[STAT_LU]), int(c[STAT_SOLVES])
+        self.stats.newton_failures = int(c[STAT_NEWTON_FAIL])
+        self.t, self.y, self.h_abs = t, y, h_abs
+        if status != OK:
+            raise SimulationDiverged(
+                f"integration stopped at t = {t:.9g}: {STATUS_TEXT[status]}"
+                + (f" (h = {h_abs:.3g})" if status == STEP_UNDERFLOW else ""),
+                t,
+                STATUS_TEXT[status],
+            )
         return out
