@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from .system import newton_blocks, newton_factor, newton_solve, rhs
+from .system import contact_flags, newton_blocks, newton_factor, newton_solve, rhs
 
 S6 = 6**0.5
 NODES = np.array([(4 - S6) / 10, (4 + S6) / 10, 1.0])
@@ -74,6 +74,7 @@ class SolverStats:
     factorizations: int = 0
     linear_solves: int = 0
     newton_failures: int = 0
+    contact_switches: int = 0
     wall_s: float = 0.0
 
     def as_dict(self) -> dict:
@@ -177,7 +178,7 @@ STATUS_TEXT = {
     SINGULAR: "singular Newton matrix",
 }
 # indices of the statistics array
-STAT_STEPS, STAT_REJECTED, STAT_RHS, STAT_JAC, STAT_LU, STAT_SOLVES, STAT_NEWTON_FAIL = range(7)
+STAT_STEPS, STAT_REJECTED, STAT_RHS, STAT_JAC, STAT_LU, STAT_SOLVES, STAT_NEWTON_FAIL, STAT_SWITCHES = range(8)
 
 
 @njit(cache=True)
@@ -185,7 +186,8 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
     """Integrate y' = rhs(y) from t to t_end with inputs held constant.
 
     ``t_out`` (sorted, within [t, t_end]) are the output times (dense output). ``h_abs``
-    <= 0 asks for an automatic first step. ``stats`` (7 ints) is updated in place.
+    <= 0 asks for an automatic first step. ``stats`` (8 ints) is updated in place; it
+    counts contact switches between accepted steps, too.
     Returns (status, t, y, h_abs, outputs (len(t_out), n), number of outputs filled).
     """
     n = y.shape[0]
@@ -213,7 +215,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
     factor_h = -1.0
     factor_real = newton_factor(model, blocks, 1.0)
     factor_complex = newton_factor(model, blocks, 1.0 + 0.0j)
-    steps_here = 0
+    contacts = contact_flags(model, y)
     while t < t_end:
         if stats[STAT_STEPS] >= max_steps:
             return MAX_STEPS, t, y, h_abs, out, filled
@@ -325,7 +327,11 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
         f = f_new
         h_abs = h_abs * factor
         stats[STAT_STEPS] += 1
-        steps_here += 1
+        new_contacts = contact_flags(model, y)
+        for c in range(contacts.shape[0]):
+            if new_contacts[c] != contacts[c]:
+                stats[STAT_SWITCHES] += 1
+        contacts = new_contacts
         while filled < t_out.shape[0] and t_out[filled] <= t:
             x = (t_out[filled] - dense_t) / dense_h
             for j in range(n):
@@ -356,7 +362,7 @@ class RadauSolver:
 
     def __post_init__(self):
         self.y = np.ascontiguousarray(self.y, dtype=float)
-        self._counts = np.zeros(7, dtype=np.int64)
+        self._counts = np.zeros(8, dtype=np.int64)
 
     def advance(self, t_end: float, t_out=()) -> np.ndarray:
         """Integrate to ``t_end``; return states (len(t_out), n) at the requested times."""
@@ -372,6 +378,7 @@ class RadauSolver:
         self.stats.rhs_evals, self.stats.jac_evals = int(c[STAT_RHS]), int(c[STAT_JAC])
         self.stats.factorizations, self.stats.linear_solves = int(c[STAT_LU]), int(c[STAT_SOLVES])
         self.stats.newton_failures = int(c[STAT_NEWTON_FAIL])
+        self.stats.contact_switches = int(c[STAT_SWITCHES])
         self.t, self.y, self.h_abs = t, y, h_abs
         if status != OK:
             raise SimulationDiverged(

@@ -26,7 +26,7 @@ from numba import njit
 from .linalg import lu_factor, lu_solve, structured_factor, structured_solve
 from .physics.actuation import add_base_moment, add_rate_controller
 from .physics.body import add_body_inertial_terms, add_point_force_on_body, body_point
-from .physics.contact import body_contact_force, tip_contact_force
+from .physics.contact import body_contact_force, penetration, tip_contact_force
 from .physics.filament import add_bending, add_gravity, add_internal_shear, add_tip_load, add_viscous_damping
 from .physics.inextensibility import add_inextensibility_penalty, subtract_mass_derivative
 from .physics.springs import spring_force
@@ -500,3 +500,27 @@ def dense_jacobian(model, inputs, y):
     jac[nq:, :nq] = np.linalg.solve(mass, d_q)
     jac[nq:, nq:] = np.linalg.solve(mass, d_v)
     return jac
+
+
+@njit(cache=True)
+def contact_flags(model, y):
+    """In-contact flags of the leg tips (N) and body corners P1, P2 (2), as int8."""
+    flags = np.zeros(model.legs + 2, dtype=np.int8)
+    if not model.has_tip_contact:
+        return flags
+    free, body, nq = state_sizes(model)
+    tip = leg_dofs(model) - 4 - model.first_dof
+    for k in range(model.legs):
+        x = y[k * free + tip]
+        yy = y[k * free + tip + 2]
+        depth, _, _ = penetration(x, yy, model.terrain)
+        flags[k] = depth >= 0.0
+    if model.has_body_contact:
+        body_q = y[model.legs * free:model.legs * free + 3]
+        for c in range(2):
+            if (c == 0 and body_q[2] > 0.0) or (c == 1 and body_q[2] < 0.0):
+                continue
+            px, py, _, _ = body_point(body_q, model.contact_point_offsets[c, 0], model.contact_point_offsets[c, 1])
+            depth, _, _ = penetration(px, py, model.terrain)
+            flags[model.legs + c] = depth >= 0.0
+    return flags

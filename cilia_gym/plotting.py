@@ -1,0 +1,5 @@
+"""Figures (placeholder until the plotting module lands)."""
+
+
+def make_figures(result, out_dir):
+    return []
