@@ -1,5 +1,408 @@
-"""Figures (placeholder until the plotting module lands)."""
+"""Figures of a simulation in the style of thesis Chapter 4 (Figs. 4.2-4.6) and an animation.
+
+``make_figures(result, out_dir)`` writes
+
+* ``snapshots.png``       robot configuration at a series of instants (Fig. 4.2)
+* ``body_com.png``        X_body(t), Y_body(t) of the centre of mass (Fig. 4.3; free body only)
+* ``basal_angles.png``    basal angles psi_i(0, t) and neighbour phase lags (Fig. 4.4)
+* ``tips.png``            tip coordinates X_i(l, t), Y_i(l, t) (Fig. 4.5)
+* ``inextensibility.png`` inextensibility measure V_i(t) (Fig. 4.6)
+* ``animation.gif``       the robot moving
+
+X points down towards the terrain and Y forward, so configuration plots put Y on the
+horizontal axis and X on an inverted vertical axis (terrain at the bottom), equal aspect.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch, Polygon  # noqa: E402
+
+from .simulate import neighbour_phase_lags  # noqa: E402
+
+DPI = 110
+GIF_DPI = 70
+GIF_FPS = 12
+GIF_MAX_FRAMES = 150
+LEG_SAMPLES = 30
+SPRING_COLOUR = "#e377c2"  # the thesis draws springs in pink
+BODY_COLOUR = "0.55"
+TERRAIN_COLOUR = "0.2"
+ENVELOPE_COLOUR = "0.25"
 
 
-def make_figures(result, out_dir):
-    return []
+# ----------------------------------------------------------------------------- geometry
+def leg_colours(legs: int) -> list:
+    """One fixed colour per leg, shared by every figure."""
+    cmap = plt.get_cmap("tab10") if legs <= 10 else plt.get_cmap("turbo")
+    return [cmap(i) if legs <= 10 else cmap(i / max(legs - 1, 1)) for i in range(legs)]
+
+
+def spring_points(p0, p1, coils: int = 10, width: float = 0.08) -> np.ndarray:
+    """Zig-zag polyline (K, 2) from p0 to p1 (Mathematica ``spring``/``unitSpringPoints``);
+    ``width`` is the absolute peak-to-peak width of the zig-zag."""
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    dl = 1.0 / (2 * coils + 1)
+    u = np.concatenate([[0.0, 1.5 * dl], dl * np.arange(2, 2 * coils), [1.0 - 1.5 * dl, 1.0]])
+    v = np.concatenate([[0.0, 0.0], width / 2 * (-1.0) ** (np.arange(2, 2 * coils) + 1), [0.0, 0.0]])
+    axis = p1 - p0
+    length = np.hypot(*axis)
+    if length == 0.0:
+        return np.array([p0, p1])
+    tangent = axis / length
+    normal = np.array([-tangent[1], tangent[0]])
+    return p0 + np.outer(u * length, tangent) + np.outer(v, normal)
+
+
+def body_outline(scene, body_q) -> np.ndarray:
+    """(8, 2) (X, Y) vertices of the U-shaped body (Fig. 3.3, Mathematica ``body``) for
+    body unknowns (X_body, Y_body, theta): a bar behind the leg bases and two side arms
+    reaching down to the clearance, rotated by theta about the centre of mass."""
+    cfg = scene.config
+    xc = -scene.body.centre_of_mass[0]
+    lb, th, clc = cfg.springs.beta_length, cfg.body.thickness, cfg.body.clearance
+    half = (scene.legs + 1) / 2 * cfg.springs.alpha_length
+    top, inner, bottom = xc - lb - th, xc - lb, xc + clc
+    local = np.array(
+        [
+            (top, -half - th), (top, half + th), (bottom, half + th), (bottom, half),
+            (inner, half), (inner, -half), (bottom, -half), (bottom, -half - th),
+        ]
+    )
+    return _to_world(body_q, local)
+
+
+def _to_world(body_q, offsets) -> np.ndarray:
+    """r = r_C + R(theta) r0 (Eq. 3.3), as in ``physics.body.body_point``."""
+    c, s = np.cos(body_q[2]), np.sin(body_q[2])
+    rot = np.array([[c, -s], [s, c]])
+    return np.asarray(body_q[:2]) + np.asarray(offsets) @ rot.T
+
+
+def attachment_points(scene, body_q) -> np.ndarray:
+    """(N+2, 2) world (X, Y) of the spring attachment points B_1..B_{N+2}."""
+    return _to_world(body_q, scene.body.attachment_offsets)
+
+
+def spring_segments(scene, q_legs, body_q) -> list[tuple[np.ndarray, np.ndarray]]:
+    """End points of the S_alpha springs (B_1-leg 1, leg i-leg i+1, leg N-B_{N+2}) and of
+    the S_beta springs (leg i - B_{i+1})."""
+    bases = np.stack([q_legs[:, 0], q_legs[:, 2]], axis=-1)
+    b = attachment_points(scene, body_q)
+    legs = len(bases)
+    pairs = [(b[0], bases[0])]
+    pairs += [(bases[i], bases[i + 1]) for i in range(legs - 1)]
+    pairs += [(bases[-1], b[legs + 1])]
+    pairs += [(bases[i], b[i + 1]) for i in range(legs)]
+    return pairs
+
+
+# ----------------------------------------------------------------------------- frames
+class _Data:
+    """Everything a figure needs, computed once."""
+
+    def __init__(self, result):
+        self.scene = result.scene
+        d = result.diagnostics()
+        self.t = d["t"]
+        self.q_legs = d["q_legs"]
+        self.tip = d["tip"]
+        self.psi0 = d["psi0"]
+        self.V = d["V"]
+        self.body = d.get("body")
+        cfg = self.scene.config
+        self.legs = self.q_legs.shape[1]
+        self.colours = leg_colours(self.legs)
+        self.terrain = cfg.terrain.x if cfg.terrain.enabled else None
+        self.clamped = cfg.leg.base == "clamped" or self.scene.body is None
+        # pose used for drawing: the free body's trajectory, else the fixed initial pose
+        if self.body is not None:
+            self.pose = self.body
+        elif self.scene.body is not None:
+            com = self.scene.body.centre_of_mass
+            self.pose = np.tile([com[0], com[1], 0.0], (len(self.t), 1))
+        else:
+            self.pose = None
+        s = np.linspace(0.0, self.scene.mesh.length, LEG_SAMPLES)
+        self.shapes = self.scene.mesh.evaluate(self.q_legs, s)  # (T, N, S, 2)
+        self.name = cfg.scene.name
+
+    def robot_points(self, k: int) -> np.ndarray:
+        """All (X, Y) points drawn at output index k (for view limits)."""
+        pts = [self.shapes[k].reshape(-1, 2)]
+        if self.pose is not None:
+            pts.append(body_outline(self.scene, self.pose[k]))
+        return np.concatenate(pts)
+
+    def robot_length(self) -> float:
+        if self.scene.body is not None:
+            return float(self.scene.body.length)
+        return 2.0 * float(self.scene.mesh.length)
+
+
+def draw_frame(ax, data: _Data, k: int, *, envelope: bool = True, leg_width: float = 2.0) -> None:
+    """Draw the robot at output index k: legs, springs, body, tip envelope, terrain.
+    Axes: Y horizontal, X vertical (the caller inverts it)."""
+    if data.terrain is not None:
+        ax.axhline(data.terrain, color=TERRAIN_COLOUR, lw=1.2, zorder=1)
+        ax.axhspan(data.terrain, data.terrain + 1e3, color="0.92", zorder=0)
+    if data.pose is not None:
+        outline = body_outline(data.scene, data.pose[k])
+        ax.add_patch(Polygon(outline[:, ::-1], closed=True, fc=BODY_COLOUR, ec="0.3", lw=0.8, zorder=2))
+        for p0, p1 in spring_segments(data.scene, data.q_legs[k], data.pose[k]):
+            z = spring_points(p0, p1)
+            ax.plot(z[:, 1], z[:, 0], color=SPRING_COLOUR, lw=0.8, zorder=3)
+    for i in range(data.legs):
+        shape = data.shapes[k, i]
+        ax.plot(shape[:, 1], shape[:, 0], color=data.colours[i], lw=leg_width, zorder=4, solid_capstyle="round")
+        ax.plot(shape[0, 1], shape[0, 0], "o", color=data.colours[i], ms=3, zorder=5)
+    if envelope and data.legs > 1:
+        tips = data.tip[k]
+        ax.plot(tips[:, 1], tips[:, 0], ls="--", color=ENVELOPE_COLOUR, lw=1.0, zorder=6)
+
+
+def _legend_handles(data: _Data) -> list:
+    handles = [Line2D([], [], color=c, lw=2, label=f"Leg {i + 1}") for i, c in enumerate(data.colours)]
+    if data.legs > 1:
+        handles.append(Line2D([], [], color=ENVELOPE_COLOUR, ls="--", label="Envelope of tips"))
+    if data.pose is not None:
+        handles.append(Line2D([], [], color=SPRING_COLOUR, lw=1, label="Springs"))
+        handles.append(Patch(fc=BODY_COLOUR, ec="0.3", label="Body"))
+    if data.terrain is not None:
+        handles.append(Line2D([], [], color=TERRAIN_COLOUR, label=f"Terrain X = {data.terrain:g} m"))
+    return handles
+
+
+def _x_limits(data: _Data, indices) -> tuple[float, float]:
+    """Vertical (X) range covering the robot at ``indices`` and the terrain; (top, bottom)."""
+    pts = np.concatenate([data.robot_points(k) for k in indices])
+    lo, hi = float(pts[:, 0].min()), float(pts[:, 0].max())
+    if data.terrain is not None:
+        hi = max(hi, data.terrain)
+    pad = 0.08 * (hi - lo) + 0.2
+    return lo - pad, hi + pad
+
+
+def _y_window(data: _Data, k: int, width: float) -> tuple[float, float]:
+    """Horizontal (Y) window of ``width`` centred on the body (or the leg points)."""
+    centre = float(data.pose[k, 1]) if data.pose is not None else float(data.robot_points(k)[:, 1].mean())
+    return centre - width / 2, centre + width / 2
+
+
+def _style_config_axes(ax, xlim_top_bottom, ylim) -> None:
+    ax.set_xlim(*ylim)
+    top, bottom = xlim_top_bottom
+    ax.set_ylim(bottom, top)  # inverted: X grows downwards, terrain at the bottom
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("Y (m)")
+    ax.set_ylabel("X (m)")
+
+
+def _snapshot_indices(t: np.ndarray) -> np.ndarray:
+    t_final = float(t[-1] - t[0])
+    targets = np.arange(t[0], t[-1] + 1e-9, 5.0) if t_final >= 50.0 else np.linspace(t[0], t[-1], 10)
+    idx = np.unique([int(np.argmin(np.abs(t - tt))) for tt in targets])
+    return idx
+
+
+# ----------------------------------------------------------------------------- figures
+def _fig_snapshots(data: _Data, path: Path) -> Path:
+    idx = _snapshot_indices(data.t)
+    if data.clamped:
+        return _fig_leg_shapes(data, idx, path)
+    xlims = _x_limits(data, idx)
+    all_y = np.concatenate([data.robot_points(k)[:, 1] for k in idx])
+    span = float(all_y.max() - all_y.min())
+    follow = span > 3.0 * data.robot_length()  # long walks: each panel follows the body
+    width = data.robot_length() + 4.0
+    fixed = (float(all_y.min()) - 1.0, float(all_y.max()) + 1.0)
+    view_width = width if follow else fixed[1] - fixed[0]
+    ncols = 1 if len(idx) <= 6 else 2
+    nrows = int(np.ceil(len(idx) / ncols))
+    panel_w = 7.0 if ncols == 2 else 10.0
+    panel_h = max(1.4, panel_w * (xlims[1] - xlims[0]) / view_width) + 0.6
+    fig, axes = plt.subplots(nrows, ncols, figsize=(panel_w * ncols, panel_h * nrows + 0.8), squeeze=False)
+    for ax in axes.flat[len(idx):]:
+        ax.set_visible(False)
+    for ax, k in zip(axes.flat, idx):
+        draw_frame(ax, data, k)
+        _style_config_axes(ax, xlims, _y_window(data, k, width) if follow else fixed)
+        label = f"t = {data.t[k]:.1f} s"
+        if data.body is not None:
+            label += f",  Y_body = {data.body[k, 1]:.2f} m"
+        ax.set_title(label, fontsize=9)
+    fig.suptitle(f"{data.name}: robot configuration and envelope of the leg tips")
+    fig.legend(handles=_legend_handles(data), loc="lower center", ncol=min(8, data.legs + 4), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.05 if nrows > 2 else 0.1, 1, 1))
+    return _save(fig, path)
+
+
+def _fig_leg_shapes(data: _Data, idx, path: Path) -> Path:
+    """Clamped legs without a body: leg shapes at several instants in one panel."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    cmap = plt.get_cmap("viridis")
+    for j, k in enumerate(idx):
+        colour = cmap(j / max(len(idx) - 1, 1))
+        for i in range(data.legs):
+            shape = data.shapes[k, i]
+            ax.plot(shape[:, 1], shape[:, 0], color=colour, lw=1.8, label=f"t = {data.t[k]:.2f} s" if i == 0 else None)
+    if data.terrain is not None:
+        ax.axhline(data.terrain, color=TERRAIN_COLOUR, lw=1.2, label=f"Terrain X = {data.terrain:g} m")
+    base = data.shapes[0, :, 0]
+    ax.plot(base[:, 1], base[:, 0], "ks", ms=6, label="Clamped base")
+    pts = data.shapes[idx].reshape(-1, 2)
+    pad = 0.1 * float(np.ptp(pts, axis=0).max()) + 0.05
+    ax.set_xlim(pts[:, 1].min() - pad, pts[:, 1].max() + pad)
+    ax.set_ylim(pts[:, 0].max() + pad, pts[:, 0].min() - pad)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("Y (m)")
+    ax.set_ylabel("X (m)  (gravity points down)")
+    ax.set_title(f"{data.name}: leg shape at {len(idx)} instants")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _fig_body(data: _Data, path: Path) -> Path:
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    ax1.plot(data.t, data.body[:, 0], color="C0")
+    ax1.set_ylabel("X_body (m)")
+    ax1.set_title("Centre of mass of the robot's body")
+    ax2.plot(data.t, data.body[:, 1], color="C1")
+    ax2.set_ylabel("Y_body (m)")
+    ax2.set_xlabel("Time (s)")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _leg_plot(ax, t, values, data: _Data, legend: bool = True) -> None:
+    for i in range(data.legs):
+        ax.plot(t, values[:, i], color=data.colours[i], lw=1.2, label=f"Leg {i + 1}")
+    ax.grid(alpha=0.3)
+    if legend:
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+
+
+def _fig_basal(data: _Data, path: Path) -> Path:
+    lags = data.legs > 1
+    fig, axes = plt.subplots(2 if lags else 1, 1, figsize=(9, 7 if lags else 4), sharex=True, squeeze=False)
+    ax = axes[0, 0]
+    _leg_plot(ax, data.t, np.degrees(data.psi0), data)
+    ax.set_ylabel("Basal angle ψ_i(0, t) (deg)")
+    ax.set_title("Basal angles of the legs (unwrapped)")
+    if lags:
+        ax = axes[1, 0]
+        lag = neighbour_phase_lags(data.psi0)
+        for i in range(data.legs - 1):
+            colour = data.colours[i]
+            ax.plot(data.t, lag[:, i], color=colour, lw=1.2, label=f"Leg {i + 1} − Leg {i + 2}")
+        ax.axhline(90.0, color="k", ls="--", lw=1.2, label="thesis claim (90°)")
+        ax.set_ylim(-185, 185)
+        ax.set_yticks(np.arange(-180, 181, 45))
+        ax.set_ylabel("Phase lag ψ_i − ψ_{i+1} (deg)")
+        ax.set_title("Neighbour phase lags (wrapped to [−180, 180))")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    axes[-1, 0].set_xlabel("Time (s)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _fig_tips(data: _Data, path: Path) -> Path:
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    _leg_plot(ax1, data.t, data.tip[:, :, 0], data)
+    if data.terrain is not None:
+        ax1.axhline(data.terrain, color=TERRAIN_COLOUR, ls=":", lw=1.2, label="Terrain")
+        ax1.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    ax1.set_ylabel("Tip X_i(ℓ, t) (m)")
+    ax1.set_title("Tip displacements of the legs")
+    _leg_plot(ax2, data.t, data.tip[:, :, 1], data, legend=False)
+    ax2.set_ylabel("Tip Y_i(ℓ, t) (m)")
+    ax2.set_xlabel("Time (s)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _fig_inextensibility(data: _Data, path: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    _leg_plot(ax, data.t, data.V, data, legend=False)
+    vmax = float(np.max(np.abs(data.V)))
+    if vmax > 0.0:
+        ax.set_yscale("symlog", linthresh=max(vmax * 1e-3, 1e-15))
+    ax.axhline(1e-7, color="k", ls=":", lw=1.0, label="thesis bound ±1e-7")
+    ax.axhline(-1e-7, color="k", ls=":", lw=1.0)
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel("V_i = ∫(X'² + Y'² − 1) ds (m)")
+    ax.set_title(f"Inextensibility error of the legs (max |V| = {vmax:.2e} m)")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _animation(data: _Data, path: Path) -> Path:
+    frames = np.unique(np.linspace(0, len(data.t) - 1, min(GIF_MAX_FRAMES, len(data.t))).round().astype(int))
+    xlims = _x_limits(data, frames)
+    if data.pose is not None:
+        width = data.robot_length() + 4.0
+        ywin = None
+    else:
+        pts = np.concatenate([data.robot_points(k) for k in frames])
+        pad = 0.1 * float(np.ptp(pts, axis=0).max()) + 0.1
+        ywin = (float(pts[:, 1].min()) - pad, float(pts[:, 1].max()) + pad)
+        width = ywin[1] - ywin[0]
+        # cantilevers: make the view roughly square so small sags stay visible
+        centre = 0.5 * (xlims[0] + xlims[1])
+        half = max(0.5 * (xlims[1] - xlims[0]), 0.3 * width)
+        xlims = (centre - half, centre + half)
+    height_in = float(np.clip(6.0 * (xlims[1] - xlims[0]) / width + 0.9, 2.5, 4.5))
+    fig, ax = plt.subplots(figsize=(6.0, height_in))
+
+    def update(k):
+        ax.clear()
+        draw_frame(ax, data, k, leg_width=1.6)
+        _style_config_axes(ax, xlims, ywin if ywin is not None else _y_window(data, k, width))
+        ax.set_title(f"{data.name}   t = {data.t[k]:.2f} s", fontsize=9)
+        return []
+
+    update(frames[0])
+    fig.tight_layout()
+    anim = FuncAnimation(fig, update, frames=frames, blit=False)
+    anim.save(path, writer=PillowWriter(fps=GIF_FPS), dpi=GIF_DPI)
+    plt.close(fig)
+    return path
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def make_figures(result, out_dir) -> list[Path]:
+    """Write the Chapter 4 figures and an animation of ``result`` into ``out_dir``; return
+    the paths written. ``body_com.png`` needs a free body; clamped single legs get the
+    leg shapes at several instants in ``snapshots.png`` and no basal-angle figure."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    data = _Data(result)
+    paths = [_fig_snapshots(data, out / "snapshots.png")]
+    if data.body is not None:
+        paths.append(_fig_body(data, out / "body_com.png"))
+    if not data.clamped:
+        paths.append(_fig_basal(data, out / "basal_angles.png"))
+    paths.append(_fig_tips(data, out / "tips.png"))
+    paths.append(_fig_inextensibility(data, out / "inextensibility.png"))
+    paths.append(_animation(data, out / "animation.gif"))
+    return paths
