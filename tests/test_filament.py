@@ -1,0 +1,147 @@
+"""Single-filament validation against analytic references (issue: filament core, Sec. 7)."""
+
+import numpy as np
+import pytest
+
+from cilia_gym import build_scene
+from cilia_gym.analytic import (
+    clamped_free_frequency,
+    elastica_tip_load,
+    internally_driven_curvature,
+    self_weight_tip_deflection,
+)
+from cilia_gym.fem import hermite_shape
+from cilia_gym.simulate import simulate
+from cilia_gym.statics import static_equilibrium
+from cilia_gym.system import dense_jacobian, rhs
+
+
+def tip_of(scene, y):
+    q = scene.legs_state(y)[0][0]
+    return q[-4], q[-2], np.arctan2(q[-3], q[-1])  # X, Y, rotation of the tip tangent from +Y
+
+
+def test_small_deflection_under_self_weight():
+    g = 0.0981  # small load: geometric nonlinearity ~ (w/l)^2 ~ 1e-7
+    scene = build_scene("cantilever_gravity", [f"gravity.g={g}"])
+    y = static_equilibrium(scene)
+    x_tip, _, _ = tip_of(scene, y)
+    expected = self_weight_tip_deflection(1.0, g, 1.0, 50.0)
+    # cubic Hermite elements are nodally exact for Euler-Bernoulli beams
+    assert x_tip == pytest.approx(expected, rel=1e-5)
+
+
+def test_cantilever_drop_settles_at_static_deflection():
+    result = simulate("cantilever_gravity", t_final=2.0, dt_out=0.5, rtol=1e-5, atol=1e-8)
+    scene = result.scene
+    x_final = tip_of(scene, result.y[-1])[0]
+    x_static = tip_of(scene, static_equilibrium(scene))[0]
+    # damping decay rate zeta/(2 rho) = 2.5 1/s: after 2 s the transient is ~e^-5 of 0.025
+    assert abs(x_final - x_static) < 5e-4
+    assert x_final > 0  # gravity along +X pulls the tip towards the terrain
+
+
+def bending_frequencies(nodes):
+    scene = build_scene("free_vibration", [f"leg.nodes={nodes}", "initial.perturbation=0.0"])
+    jac = dense_jacobian(scene.model, scene.inputs, scene.y0)
+    nq = scene.n_positions
+    # the leg lies along +Y: transverse (bending) unknowns are X and X' (local dofs 0, 1 mod 4)
+    transverse = np.array([i for i in range(nq) if (i + scene.model.first_dof) % 4 in (0, 1)])
+    stiffness = -jac[nq:, :nq][np.ix_(transverse, transverse)]
+    return np.sort(np.sqrt(np.linalg.eigvals(stiffness).real))
+
+
+def test_clamped_free_frequencies_converge_at_fourth_order():
+    exact = np.array([clamped_free_frequency(k, 1.0, 1.0, 50.0) for k in (1, 2)])
+    errors = []
+    for nodes in (3, 5, 9, 17):
+        omega = bending_frequencies(nodes)[:2]
+        errors.append(np.abs(omega - exact) / exact)
+    errors = np.array(errors)
+    assert errors[-1].max() < 1e-5
+    # halving h divides the frequency error by ~2^4 = 16 for cubic Hermite elements
+    ratios = errors[:-1] / errors[1:]
+    assert np.all(ratios[1:] > 12.0), ratios
+    assert np.all(ratios[1:] < 20.0), ratios
+
+
+@pytest.mark.parametrize("load_parameter", [1.0, 2.0, 5.0, 10.0])
+def test_large_deflection_tip_load_matches_elastica(load_parameter):
+    reference = elastica_tip_load(load_parameter)
+    errors = []
+    for nodes in (3, 5, 9):
+        scene = build_scene(
+            "cantilever_tip_load", [f"load.tip_force={50.0 * load_parameter}", f"leg.nodes={nodes}", "penalty.mode=local"]
+        )
+        y = static_equilibrium(scene, load_steps=20)
+        x_tip, y_tip, angle = tip_of(scene, y)
+        errors.append(
+            max(
+                abs((1.0 - y_tip) - reference.axial_shortening),
+                abs(x_tip - reference.transverse_deflection),
+                abs(angle - reference.tip_angle),
+            )
+        )
+    assert errors[-1] < 1e-3 * max(1.0, load_parameter / 2)
+    assert errors[0] > errors[1] > errors[2]  # converging with n
+
+
+def test_global_penalty_also_approaches_elastica_for_moderate_load():
+    """The thesis' single global constraint only locks the end-to-end stretch; report-only
+    comparison lives in the README. Here: at P l^2/K_M = 1 it still lands within 1e-2."""
+    reference = elastica_tip_load(1.0)
+    scene = build_scene("cantilever_tip_load", ["leg.nodes=9", "penalty.mode=global"])
+    x_tip, _, _ = tip_of(scene, static_equilibrium(scene, load_steps=10))
+    assert abs(x_tip - reference.transverse_deflection) < 1e-2
+
+
+def test_internally_driven_filament_rests_at_curvature_aF_over_KM():
+    scene = build_scene("internally_driven", ["leg.nodes=9", "penalty.mode=local"])
+    y = static_equilibrium(scene, load_steps=5)
+    mesh = scene.mesh
+    q = scene.legs_state(y)[0][0]
+    s = np.linspace(0.02, 0.98, 25)
+    slope = mesh.evaluate(q, s, derivative=1)
+    curv = mesh.evaluate(q, s, derivative=2)
+    kappa = slope[:, 0] * curv[:, 1] - slope[:, 1] * curv[:, 0]
+    expected = internally_driven_curvature(s, 0.05, 100.0, 1.0, 50.0)
+    assert np.max(np.abs(kappa - expected)) < 2e-3 * np.max(np.abs(expected))
+
+
+def test_straight_leg_with_internal_shear_stays_finite():
+    scene = build_scene("internally_driven")
+    f = rhs(scene.model, scene.inputs, scene.y0)
+    assert np.all(np.isfinite(f))
+    assert np.max(np.abs(f)) > 0  # the shear does bend the straight leg
+    jac = dense_jacobian(scene.model, scene.inputs, scene.y0)
+    assert np.all(np.isfinite(jac))
+
+
+def finite_difference_jacobian(scene, y, step=1e-5):
+    # central differences; smaller steps drown in round-off (the penalty mass lambda g g^T ~ 1e4)
+    columns = []
+    for k in range(y.size):
+        d = step * max(1.0, abs(y[k]))
+        plus, minus = y.copy(), y.copy()
+        plus[k] += d
+        minus[k] -= d
+        columns.append((rhs(scene.model, scene.inputs, plus) - rhs(scene.model, scene.inputs, minus)) / (2 * d))
+    return np.array(columns).T
+
+
+@pytest.mark.parametrize(
+    "name, overrides",
+    [
+        ("cantilever_tip_load", ["penalty.mode=local"]),
+        ("cantilever_tip_load", ["penalty.mode=global"]),
+        ("internally_driven", ["gravity.g=9.81"]),
+    ],
+)
+def test_filament_jacobian_matches_finite_differences(name, overrides):
+    scene = build_scene(name, overrides)
+    rng = np.random.default_rng(3)
+    y = scene.y0 + 0.05 * rng.standard_normal(scene.y0.size)  # a bent, moving, slightly stretched leg
+    analytic = dense_jacobian(scene.model, scene.inputs, y)
+    numeric = finite_difference_jacobian(scene, y)
+    scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6
+    assert np.max(np.abs(analytic - numeric) / scale) < 1e-5
