@@ -23,14 +23,14 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+from matplotlib.animation import PillowWriter  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon  # noqa: E402
 
 from .simulate import neighbour_phase_lags  # noqa: E402
 
 DPI = 110
-GIF_DPI = 70
+GIF_DPI = 80
 GIF_FPS = 12
 GIF_MAX_FRAMES = 150
 LEG_SAMPLES = 30
@@ -42,9 +42,13 @@ ENVELOPE_COLOUR = "0.25"
 
 # ----------------------------------------------------------------------------- geometry
 def leg_colours(legs: int) -> list:
-    """One fixed colour per leg, shared by every figure."""
-    cmap = plt.get_cmap("tab10") if legs <= 10 else plt.get_cmap("turbo")
-    return [cmap(i) if legs <= 10 else cmap(i / max(legs - 1, 1)) for i in range(legs)]
+    """One fixed colour per leg, shared by every figure (tab10 without its pink, which is
+    kept for the springs; a continuous colormap beyond nine legs)."""
+    palette = [plt.get_cmap("tab10")(i) for i in (0, 1, 2, 3, 4, 5, 7, 8, 9)]
+    if legs <= len(palette):
+        return palette[:legs]
+    cmap = plt.get_cmap("turbo")
+    return [cmap(0.05 + 0.9 * i / (legs - 1)) for i in range(legs)]
 
 
 def spring_points(p0, p1, coils: int = 10, width: float = 0.08) -> np.ndarray:
@@ -149,25 +153,37 @@ class _Data:
         return 2.0 * float(self.scene.mesh.length)
 
 
-def draw_frame(ax, data: _Data, k: int, *, envelope: bool = True, leg_width: float = 2.0) -> None:
-    """Draw the robot at output index k: legs, springs, body, tip envelope, terrain.
-    Axes: Y horizontal, X vertical (the caller inverts it)."""
-    if data.terrain is not None:
-        ax.axhline(data.terrain, color=TERRAIN_COLOUR, lw=1.2, zorder=1)
-        ax.axhspan(data.terrain, data.terrain + 1e3, color="0.92", zorder=0)
-    if data.pose is not None:
-        outline = body_outline(data.scene, data.pose[k])
-        ax.add_patch(Polygon(outline[:, ::-1], closed=True, fc=BODY_COLOUR, ec="0.3", lw=0.8, zorder=2))
-        for p0, p1 in spring_segments(data.scene, data.q_legs[k], data.pose[k]):
-            z = spring_points(p0, p1)
-            ax.plot(z[:, 1], z[:, 0], color=SPRING_COLOUR, lw=0.8, zorder=3)
+def draw_frame(ax, data: _Data, k: int, artists: dict | None = None, *, leg_width: float = 2.0) -> dict:
+    """Draw the robot at output index k: terrain, body, springs, legs and the envelope of
+    the tips (Y horizontal, X vertical; the caller inverts the axis). Returns the artists;
+    passing them back in moves them to index k instead of drawing anew (animation)."""
+    pose = data.pose[k] if data.pose is not None else None
+    springs = [spring_points(p0, p1) for p0, p1 in spring_segments(data.scene, data.q_legs[k], pose)] if pose is not None else []
+    if artists is None:
+        artists = {"legs": [], "bases": [], "springs": [], "body": None, "envelope": None}
+        if data.terrain is not None:
+            ax.axhline(data.terrain, color=TERRAIN_COLOUR, lw=1.2, zorder=1)
+            ax.axhspan(data.terrain, data.terrain + 1e3, color="0.92", zorder=0)
+        if pose is not None:
+            artists["body"] = ax.add_patch(Polygon(np.zeros((8, 2)), closed=True, fc=BODY_COLOUR, ec="0.3", lw=0.8, zorder=2))
+        artists["springs"] = [ax.plot([], [], color=SPRING_COLOUR, lw=0.8, zorder=3)[0] for _ in springs]
+        for i in range(data.legs):
+            colour = data.colours[i]
+            artists["legs"].append(ax.plot([], [], color=colour, lw=leg_width, zorder=4, solid_capstyle="round")[0])
+            artists["bases"].append(ax.plot([], [], "o", color=colour, ms=3, zorder=5)[0])
+        if data.legs > 1:
+            artists["envelope"] = ax.plot([], [], ls="--", color=ENVELOPE_COLOUR, lw=1.0, zorder=6)[0]
+    if artists["body"] is not None:
+        artists["body"].set_xy(body_outline(data.scene, pose)[:, ::-1])
+    for line, z in zip(artists["springs"], springs):
+        line.set_data(z[:, 1], z[:, 0])
     for i in range(data.legs):
         shape = data.shapes[k, i]
-        ax.plot(shape[:, 1], shape[:, 0], color=data.colours[i], lw=leg_width, zorder=4, solid_capstyle="round")
-        ax.plot(shape[0, 1], shape[0, 0], "o", color=data.colours[i], ms=3, zorder=5)
-    if envelope and data.legs > 1:
-        tips = data.tip[k]
-        ax.plot(tips[:, 1], tips[:, 0], ls="--", color=ENVELOPE_COLOUR, lw=1.0, zorder=6)
+        artists["legs"][i].set_data(shape[:, 1], shape[:, 0])
+        artists["bases"][i].set_data(shape[:1, 1], shape[:1, 0])
+    if artists["envelope"] is not None:
+        artists["envelope"].set_data(data.tip[k, :, 1], data.tip[k, :, 0])
+    return artists
 
 
 def _legend_handles(data: _Data) -> list:
@@ -247,28 +263,39 @@ def _fig_snapshots(data: _Data, path: Path) -> Path:
 
 
 def _fig_leg_shapes(data: _Data, idx, path: Path) -> Path:
-    """Clamped legs without a body: leg shapes at several instants in one panel."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
-    cmap = plt.get_cmap("viridis")
-    for j, k in enumerate(idx):
-        colour = cmap(j / max(len(idx) - 1, 1))
-        for i in range(data.legs):
-            shape = data.shapes[k, i]
-            ax.plot(shape[:, 1], shape[:, 0], color=colour, lw=1.8, label=f"t = {data.t[k]:.2f} s" if i == 0 else None)
-    if data.terrain is not None:
-        ax.axhline(data.terrain, color=TERRAIN_COLOUR, lw=1.2, label=f"Terrain X = {data.terrain:g} m")
-    base = data.shapes[0, :, 0]
-    ax.plot(base[:, 1], base[:, 0], "ks", ms=6, label="Clamped base")
+    """Clamped legs without a body: leg shapes at several instants, once at true scale
+    (equal aspect) and once with the X axis stretched so small deflections show."""
     pts = data.shapes[idx].reshape(-1, 2)
-    pad = 0.1 * float(np.ptp(pts, axis=0).max()) + 0.05
-    ax.set_xlim(pts[:, 1].min() - pad, pts[:, 1].max() + pad)
-    ax.set_ylim(pts[:, 0].max() + pad, pts[:, 0].min() - pad)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("Y (m)")
-    ax.set_ylabel("X (m)  (gravity points down)")
-    ax.set_title(f"{data.name}: leg shape at {len(idx)} instants")
-    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
-    ax.grid(alpha=0.3)
+    if data.terrain is not None:
+        pts = np.vstack([pts, [[data.terrain, pts[0, 1]]]])
+    span = np.ptp(pts, axis=0)
+    pad = 0.05 * float(span.max()) + 0.02
+    ylim = (float(pts[:, 1].min()) - pad, float(pts[:, 1].max()) + pad)
+    top, bottom = float(pts[:, 0].min()) - pad, float(pts[:, 0].max()) + pad
+    true_h = 7.0 * (bottom - top) / (ylim[1] - ylim[0])
+    fig, (ax1, ax2) = plt.subplots(
+        2, 1, figsize=(8.0, max(1.5, true_h) + 4.0), gridspec_kw={"height_ratios": [max(1.5, true_h), 3.2]}
+    )
+    cmap = plt.get_cmap("viridis")
+    base = data.shapes[0, :, 0]
+    for ax in (ax1, ax2):
+        for j, k in enumerate(idx):
+            colour = cmap(j / max(len(idx) - 1, 1))
+            for i in range(data.legs):
+                shape = data.shapes[k, i]
+                ax.plot(shape[:, 1], shape[:, 0], color=colour, lw=1.8, label=f"t = {data.t[k]:.2f} s" if i == 0 else None)
+        if data.terrain is not None:
+            ax.axhline(data.terrain, color=TERRAIN_COLOUR, lw=1.2, label=f"Terrain X = {data.terrain:g} m")
+        ax.plot(base[:, 1], base[:, 0], "ks", ms=6, label="Clamped base")
+        ax.grid(alpha=0.3)
+    _style_config_axes(ax1, (top, bottom), ylim)
+    ax1.set_title(f"{data.name}: leg shape at {len(idx)} instants (true scale)")
+    ax2.set_xlim(*ylim)
+    ax2.set_ylim(bottom, top)
+    ax2.set_xlabel("Y (m)")
+    ax2.set_ylabel("X (m)")
+    ax2.set_title("same, X axis stretched (X points down, along gravity)")
+    ax2.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
     fig.tight_layout()
     return _save(fig, path)
 
@@ -309,8 +336,9 @@ def _fig_basal(data: _Data, path: Path) -> Path:
             colour = data.colours[i]
             ax.plot(data.t, lag[:, i], color=colour, lw=1.2, label=f"Leg {i + 1} − Leg {i + 2}")
         ax.axhline(90.0, color="k", ls="--", lw=1.2, label="thesis claim (90°)")
-        ax.set_ylim(-185, 185)
-        ax.set_yticks(np.arange(-180, 181, 45))
+        lo = max(-185.0, min(float(lag.min()), 90.0) - 15.0)
+        hi = min(185.0, max(float(lag.max()), 90.0) + 15.0)
+        ax.set_ylim(lo, hi)
         ax.set_ylabel("Phase lag ψ_i − ψ_{i+1} (deg)")
         ax.set_title("Neighbour phase lags (wrapped to [−180, 180))")
         ax.grid(alpha=0.3)
@@ -336,17 +364,22 @@ def _fig_tips(data: _Data, path: Path) -> Path:
 
 
 def _fig_inextensibility(data: _Data, path: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    _leg_plot(ax, data.t, data.V, data, legend=False)
+    """Signed V_i(t) on a linear axis and |V_i(t)| on a log axis against the thesis' 1e-7."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
     vmax = float(np.max(np.abs(data.V)))
-    if vmax > 0.0:
-        ax.set_yscale("symlog", linthresh=max(vmax * 1e-3, 1e-15))
-    ax.axhline(1e-7, color="k", ls=":", lw=1.0, label="thesis bound ±1e-7")
-    ax.axhline(-1e-7, color="k", ls=":", lw=1.0)
-    ax.set_xlabel("Time (s)")
-    ax.set_ylabel("V_i = ∫(X'² + Y'² − 1) ds (m)")
-    ax.set_title(f"Inextensibility error of the legs (max |V| = {vmax:.2e} m)")
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    _leg_plot(ax1, data.t, data.V, data)
+    ax1.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
+    ax1.set_ylabel("V_i = ∫(X'² + Y'² − 1) ds (m)")
+    ax1.set_title(f"Inextensibility error of the legs (max |V| = {vmax:.2e} m)")
+    magnitude = np.where(np.abs(data.V) > 0.0, np.abs(data.V), np.nan)
+    _leg_plot(ax2, data.t, magnitude, data, legend=False)
+    if np.isfinite(magnitude).any():
+        ax2.set_yscale("log")
+        ax2.set_ylim(max(float(np.nanmin(magnitude)), vmax * 1e-6), 3.0 * max(vmax, 1e-7))
+    ax2.axhline(1e-7, color="k", ls=":", lw=1.2, label="thesis: |V| < 1e-7")
+    ax2.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    ax2.set_ylabel("|V_i| (m)")
+    ax2.set_xlabel("Time (s)")
     fig.tight_layout()
     return _save(fig, path)
 
@@ -364,22 +397,26 @@ def _animation(data: _Data, path: Path) -> Path:
         width = ywin[1] - ywin[0]
         # cantilevers: make the view roughly square so small sags stay visible
         centre = 0.5 * (xlims[0] + xlims[1])
-        half = max(0.5 * (xlims[1] - xlims[0]), 0.3 * width)
+        half = max(0.5 * (xlims[1] - xlims[0]), 0.15 * width)
         xlims = (centre - half, centre + half)
-    height_in = float(np.clip(6.0 * (xlims[1] - xlims[0]) / width + 0.9, 2.5, 4.5))
-    fig, ax = plt.subplots(figsize=(6.0, height_in))
+    height_in = float(np.clip(8.0 * (xlims[1] - xlims[0]) / width + 1.0, 2.5, 5.0))
+    fig, ax = plt.subplots(figsize=(8.0, height_in))
+    artists = draw_frame(ax, data, frames[0], leg_width=1.6)
+    title = ax.set_title("", fontsize=9)
 
     def update(k):
-        ax.clear()
-        draw_frame(ax, data, k, leg_width=1.6)
+        draw_frame(ax, data, k, artists)
         _style_config_axes(ax, xlims, ywin if ywin is not None else _y_window(data, k, width))
-        ax.set_title(f"{data.name}   t = {data.t[k]:.2f} s", fontsize=9)
+        title.set_text(f"{data.name}   t = {data.t[k]:.2f} s")
         return []
 
     update(frames[0])
     fig.tight_layout()
-    anim = FuncAnimation(fig, update, frames=frames, blit=False)
-    anim.save(path, writer=PillowWriter(fps=GIF_FPS), dpi=GIF_DPI)
+    writer = PillowWriter(fps=GIF_FPS)
+    with writer.saving(fig, str(path), dpi=GIF_DPI):
+        for k in frames:
+            update(k)
+            writer.grab_frame()
     plt.close(fig)
     return path
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from .system import contact_flags, newton_blocks, newton_factor, newton_solve, rhs
+from .system import contact_flags, contact_gaps, newton_blocks, newton_factor, newton_solve, rhs_in_mode
 
 S6 = 6**0.5
 NODES = np.array([(4 - S6) / 10, (4 + S6) / 10, 1.0])
@@ -87,7 +87,9 @@ def rms_norm(x):
 
 
 @njit(cache=True)
-def collocation(model, inputs, y, h, z0, scale, tol, blocks, factor_real, factor_complex, mu_real, mu_complex, ti, t_matrix):
+def collocation(
+    model, inputs, contact_mode, y, h, z0, scale, tol, blocks, factor_real, factor_complex, mu_real, mu_complex, ti, t_matrix
+):
     """Simplified Newton iteration of the 3-stage collocation system.
 
     Returns (converged, iterations, Z (3, n), rate, rhs evaluations)."""
@@ -107,7 +109,7 @@ def collocation(model, inputs, y, h, z0, scale, tol, blocks, factor_real, factor
         iterations = k + 1
         finite = True
         for i in range(3):
-            f[i] = rhs(model, inputs, y + z[i])
+            f[i] = rhs_in_mode(model, inputs, y + z[i], contact_mode)
             evals += 1
             if not np.all(np.isfinite(f[i])):
                 finite = False
@@ -150,13 +152,13 @@ def predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
 
 
 @njit(cache=True)
-def initial_step(model, inputs, y, f, rtol, atol):
+def initial_step(model, inputs, contact_mode, y, f, rtol, atol):
     """Hairer's starting-step heuristic (scipy's select_initial_step for order 5)."""
     scale = atol + np.abs(y) * rtol
     d0 = rms_norm(y / scale)
     d1 = rms_norm(f / scale)
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    f1 = rhs(model, inputs, y + h0 * f)
+    f1 = rhs_in_mode(model, inputs, y + h0 * f, contact_mode)
     d2 = rms_norm((f1 - f) / scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
@@ -182,13 +184,41 @@ STAT_STEPS, STAT_REJECTED, STAT_RHS, STAT_JAC, STAT_LU, STAT_SOLVES, STAT_NEWTON
 
 
 @njit(cache=True)
-def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_step, max_steps, stats):
+def dense_state(y_old, q, x):
+    """Collocation polynomial y_old + x (q0 + x (q1 + x q2)) at the step fraction x."""
+    return y_old + x * (q[:, 0] + x * (q[:, 1] + x * q[:, 2]))
+
+
+@njit(cache=True)
+def locate_event(model, y_old, q, contact, target_sign):
+    """Step fraction in (0, 1] where the gap of ``contact`` first reaches the side
+    ``target_sign`` (+1: into contact, -1: out of contact), by bisection on the dense
+    output of the tentative step."""
+    low = 0.0
+    high = 1.0
+    for _ in range(50):
+        mid = 0.5 * (low + high)
+        gap = contact_gaps(model, dense_state(y_old, q, mid))[contact]
+        if (gap >= 0.0) == (target_sign > 0):
+            high = mid
+        else:
+            low = mid
+    return high
+
+
+@njit(cache=True)
+def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_step, max_steps, event_tolerance, stats):
     """Integrate y' = rhs(y) from t to t_end with inputs held constant.
 
     ``t_out`` (sorted, within [t, t_end]) are the output times (dense output). ``h_abs``
-    <= 0 asks for an automatic first step. ``stats`` (8 ints) is updated in place; it
-    counts contact switches between accepted steps, too.
+    <= 0 asks for an automatic first step. ``stats`` (8 ints) is updated in place.
     Returns (status, t, y, h_abs, outputs (len(t_out), n), number of outputs filled).
+
+    Contact switches (Eqs. 3.22, 3.52) make the right-hand side non-smooth. The contact set
+    is therefore held fixed within each step (``contact_mode``); when a tentative step
+    ends with a gap beyond ``event_tolerance`` (m) on the other side, the switching time is located on
+    the step's dense output, the step is redone up to that time, and the contact set is
+    switched there, with a fresh Jacobian and step history.
     """
     n = y.shape[0]
     out = np.empty((t_out.shape[0], n))
@@ -197,12 +227,15 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
         out[filled] = y
         filled += 1
     newton_tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, rtol**0.5))
-    f = rhs(model, inputs, y)
+    contact_mode = contact_flags(model, y)
+    n_contacts = contact_mode.shape[0]
+    switching = np.zeros(n_contacts, dtype=np.bool_)
+    f = rhs_in_mode(model, inputs, y, contact_mode)
     stats[STAT_RHS] += 1
     if h_abs <= 0.0:
-        h_abs = initial_step(model, inputs, y, f, rtol, atol)
+        h_abs = initial_step(model, inputs, contact_mode, y, f, rtol, atol)
         stats[STAT_RHS] += 1
-    blocks = newton_blocks(model, inputs, y)
+    blocks = newton_blocks(model, inputs, y, contact_mode)
     stats[STAT_JAC] += 1
     current_jac = True
     h_abs_old = -1.0
@@ -212,10 +245,10 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
     dense_h = 1.0
     dense_y = y.copy()
     dense_q = np.zeros((n, 3))
+    step_q = np.zeros((n, 3))
     factor_h = -1.0
     factor_real = newton_factor(model, blocks, 1.0)
     factor_complex = newton_factor(model, blocks, 1.0 + 0.0j)
-    contacts = contact_flags(model, y)
     while t < t_end:
         if stats[STAT_STEPS] >= max_steps:
             return MAX_STEPS, t, y, h_abs, out, filled
@@ -229,6 +262,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
             h_abs_old = -1.0
             error_norm_old = -1.0
         rejected = False
+        truncated = False
         while True:
             if h_abs < min_step:
                 return STEP_UNDERFLOW, t, y, h_abs, out, filled
@@ -238,9 +272,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
             z0 = np.zeros((3, n))
             if have_dense:
                 for i in range(3):
-                    x = (t + h * NODES[i] - dense_t) / dense_h
-                    for j in range(n):
-                        z0[i, j] = dense_y[j] + x * (dense_q[j, 0] + x * (dense_q[j, 1] + x * dense_q[j, 2])) - y[j]
+                    z0[i] = dense_state(dense_y, dense_q, (t + h * NODES[i] - dense_t) / dense_h) - y
             scale = atol + np.abs(y) * rtol
             converged = False
             n_iter = 0
@@ -255,7 +287,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
                     if not (factor_real[0][5] and factor_complex[0][5]):
                         return SINGULAR, t, y, h_abs, out, filled
                 converged, n_iter, z, rate, evals = collocation(
-                    model, inputs, y, h, z0, scale, newton_tol, blocks, factor_real, factor_complex,
+                    model, inputs, contact_mode, y, h, z0, scale, newton_tol, blocks, factor_real, factor_complex,
                     MU_REAL, MU_COMPLEX, TI, T,
                 )
                 stats[STAT_RHS] += evals
@@ -264,7 +296,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
                     stats[STAT_NEWTON_FAIL] += 1
                     if current_jac:
                         break
-                    blocks = newton_blocks(model, inputs, y)
+                    blocks = newton_blocks(model, inputs, y, contact_mode)
                     stats[STAT_JAC] += 1
                     current_jac = True
                     factor_h = -1.0
@@ -281,7 +313,9 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
             error_norm = rms_norm(error / scale)
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             if rejected and error_norm > 1.0:
-                error = newton_solve(model, blocks, factor_real, MU_REAL / h, rhs(model, inputs, y + error) + ze)
+                error = newton_solve(
+                    model, blocks, factor_real, MU_REAL / h, rhs_in_mode(model, inputs, y + error, contact_mode) + ze
+                )
                 stats[STAT_RHS] += 1
                 stats[STAT_SOLVES] += 1
                 error_norm = rms_norm(error / scale)
@@ -294,6 +328,35 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
                 rejected = True
                 stats[STAT_REJECTED] += 1
                 continue
+            for j in range(n):
+                for c in range(3):
+                    step_q[j, c] = z[0, j] * DENSE[0, c] + z[1, j] * DENSE[1, c] + z[2, j] * DENSE[2, c]
+            # contact events: a gap beyond event_tolerance on the other side of the held contact set
+            if truncated:
+                break
+            gaps = contact_gaps(model, y_new)
+            first = 2.0
+            for c in range(n_contacts):
+                switching[c] = (contact_mode[c] == 1 and gaps[c] < -event_tolerance) or (
+                    contact_mode[c] == 0 and gaps[c] > event_tolerance
+                )
+                if switching[c]:
+                    fraction = locate_event(model, y, step_q, c, 1 if contact_mode[c] == 0 else -1)
+                    first = min(first, fraction)
+            if first > 1.0:
+                break
+            # keep only the earliest event(s); redo the step up to just past it
+            for c in range(n_contacts):
+                if switching[c]:
+                    fraction = locate_event(model, y, step_q, c, 1 if contact_mode[c] == 0 else -1)
+                    switching[c] = fraction <= first * (1.0 + 1e-9)
+            if first * h > 10.0 * min_step and first < 1.0:
+                h_abs = first * h * (1.0 + 1e-9)
+                truncated = True
+                factor_h = -1.0
+                stats[STAT_REJECTED] += 1
+                continue
+            truncated = True
             break
 
         recompute_jac = n_iter > 2 and rate > 1e-3
@@ -302,41 +365,45 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
             factor = 1.0
         else:
             factor_h = -1.0
-        f_new = rhs(model, inputs, y_new)
+        switched = False
+        if truncated:
+            for c in range(n_contacts):
+                if switching[c]:
+                    contact_mode[c] = 1 - contact_mode[c]
+                    stats[STAT_SWITCHES] += 1
+                    switched = True
+        f_new = rhs_in_mode(model, inputs, y_new, contact_mode)
         stats[STAT_RHS] += 1
         if not (np.all(np.isfinite(y_new)) and np.all(np.isfinite(f_new))):
             return NON_FINITE, t, y, h_abs, out, filled
-        if recompute_jac:
-            blocks = newton_blocks(model, inputs, y_new)
+        if recompute_jac or switched:
+            blocks = newton_blocks(model, inputs, y_new, contact_mode)
             stats[STAT_JAC] += 1
             current_jac = True
+            factor_h = -1.0
         else:
             current_jac = False
         h_abs_old = h_abs
         error_norm_old = error_norm
-        # dense output: collocation polynomial through y and the stage values
-        have_dense = True
         dense_t = t
         dense_h = h
         dense_y = y
-        for j in range(n):
-            for c in range(3):
-                dense_q[j, c] = z[0, j] * DENSE[0, c] + z[1, j] * DENSE[1, c] + z[2, j] * DENSE[2, c]
+        dense_q[:, :] = step_q
         t = t_new
         y = y_new
         f = f_new
         h_abs = h_abs * factor
         stats[STAT_STEPS] += 1
-        new_contacts = contact_flags(model, y)
-        for c in range(contacts.shape[0]):
-            if new_contacts[c] != contacts[c]:
-                stats[STAT_SWITCHES] += 1
-        contacts = new_contacts
         while filled < t_out.shape[0] and t_out[filled] <= t:
-            x = (t_out[filled] - dense_t) / dense_h
-            for j in range(n):
-                out[filled, j] = dense_y[j] + x * (dense_q[j, 0] + x * (dense_q[j, 1] + x * dense_q[j, 2]))
+            out[filled] = dense_state(dense_y, dense_q, (t_out[filled] - dense_t) / dense_h)
             filled += 1
+        if switched:
+            # the solution has a kink here: no extrapolation or step history across it
+            have_dense = False
+            h_abs_old = -1.0
+            error_norm_old = -1.0
+        else:
+            have_dense = True
     return OK, t, y, h_abs, out, filled
 
 
@@ -358,6 +425,7 @@ class RadauSolver:
     max_step: float = np.inf
     max_steps: int = 1_000_000
     h_abs: float = 0.0
+    event_tolerance: float = 1e-8
     stats: SolverStats = field(default_factory=SolverStats)
 
     def __post_init__(self):
@@ -370,7 +438,8 @@ class RadauSolver:
         start = time.perf_counter()
         status, t, y, h_abs, out, filled = radau_integrate(
             self.model, self.inputs, float(self.t), self.y, float(t_end), t_out,
-            float(self.rtol), float(self.atol), float(self.h_abs), float(self.max_step), int(self.max_steps), self._counts,
+            float(self.rtol), float(self.atol), float(self.h_abs), float(self.max_step), int(self.max_steps),
+            float(self.event_tolerance), self._counts,
         )
         self.stats.wall_s += time.perf_counter() - start
         c = self._counts

@@ -46,6 +46,7 @@ class Model(NamedTuple):
     dphi: np.ndarray
     ddphi: np.ndarray
     leg_mass: np.ndarray
+    free_mass_inverse: np.ndarray  # (mf, mf) inverse of rho * leg_mass on the free unknowns
     bending: np.ndarray
     gravity_load: np.ndarray
     slope_element: np.ndarray
@@ -143,21 +144,27 @@ def attachment_point(model, body_q, i):
 
 
 @njit(cache=True)
-def evaluate(model, inputs, y, with_jacobian):
+def evaluate(model, inputs, y, with_jacobian, contact_mode):
     """Generalised forces, mass matrices and (optionally) their derivatives.
 
-    Returns (leg_force (N, m), leg_mass (N, m, m), leg_dq, leg_dv (N, m, m),
+    ``contact_mode`` (N + 2 int8: leg tips, then body corners P1, P2) is -1 to decide each
+    contact from the state, or 0/1 to hold it off/on (see :func:`contact_gaps`).
+
+    Returns (leg_force (N, m), leg_gradients (N, C, m), leg_mass, leg_dq, leg_dv (N, m, m),
     body_force (3,), interface_mass, interface_dq, interface_dv (nI, nI),
     tip_contact (N,) bool, body_contact (2,) bool). ``leg_force`` is the complete force on
-    the leg unknowns; the interface arrays hold the body's own terms and the derivatives
-    of every spring term (including those on a leg's own base unknowns).
+    the leg unknowns; ``leg_gradients`` the inextensibility gradients (the mass matrix is
+    rho M + lambda sum g g^T); ``leg_mass`` is assembled only with the Jacobian. The
+    interface arrays hold the body's own terms and the derivatives of every spring term
+    (including those on a leg's own base unknowns).
     """
     m = leg_dofs(model)
     legs = model.legs
     q_legs, v_legs, body_q, body_v = unpack_state(model, y)
     leg_force = np.zeros((legs, m))
-    leg_mass = np.empty((legs, m, m))
+    leg_gradients = np.empty((legs, model.constraint_elements.shape[0] - 1, m))
     jm = m if with_jacobian else 1
+    leg_mass = np.empty((legs, jm, jm))
     leg_dq = np.zeros((legs, jm, jm))
     leg_dv = np.zeros((legs, jm, jm))
     p = model.interface.shape[0]
@@ -180,9 +187,10 @@ def evaluate(model, inputs, y, with_jacobian):
         mass = leg_mass[k]
         dq = leg_dq[k]
         dv = leg_dv[k]
-        for i in range(m):
-            for j in range(m):
-                mass[i, j] = model.density * model.leg_mass[i, j]
+        if with_jacobian:
+            for i in range(m):
+                for j in range(m):
+                    mass[i, j] = model.density * model.leg_mass[i, j]
         add_bending(q, model.bending, model.bending_rigidity, force, dq, with_jacobian)
         if model.damping != 0.0:
             add_viscous_damping(v, model.leg_mass, model.damping, force, dv, with_jacobian)
@@ -196,7 +204,7 @@ def evaluate(model, inputs, y, with_jacobian):
         add_inextensibility_penalty(
             q, v, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi, model.slope_element,
             model.constraint_elements, model.penalty_lambda, model.penalty_eta, model.penalty_mu,
-            force, mass, dq, dv, with_jacobian,
+            force, leg_gradients[k], mass, dq, dv, with_jacobian,
         )
         if model.has_tip_load:
             add_tip_load(model.tip_force[0], model.tip_force[1], tip, force)
@@ -207,7 +215,7 @@ def evaluate(model, inputs, y, with_jacobian):
         if model.has_tip_contact:
             fx, fy, touching = tip_contact_force(
                 q[tip], q[tip + 2], v[tip], v[tip + 2], model.terrain,
-                model.contact_epsilon, model.contact_nu, d_pos, d_vel,
+                model.contact_epsilon, model.contact_nu, contact_mode[k], d_pos, d_vel,
             )
             tip_contact[k] = touching
             if touching:
@@ -236,19 +244,20 @@ def evaluate(model, inputs, y, with_jacobian):
         )
         if model.has_body_contact:
             for c in range(2):
+                mode = contact_mode[legs + c]
                 # Eq. 3.52: P1 can touch only when theta <= 0, P2 only when theta >= 0
-                if (c == 0 and body_q[2] > 0.0) or (c == 1 and body_q[2] < 0.0):
+                if mode < 0 and ((c == 0 and body_q[2] > 0.0) or (c == 1 and body_q[2] < 0.0)):
                     continue
                 ox = model.contact_point_offsets[c, 0]
                 oy = model.contact_point_offsets[c, 1]
                 px, py, _, _ = body_point(body_q, ox, oy)
-                fx, fy, touching = body_contact_force(px, py, model.terrain, model.contact_epsilon, d_pos)
+                fx, fy, touching = body_contact_force(px, py, model.terrain, model.contact_epsilon, mode, d_pos)
                 body_contact[c] = touching
                 if touching:
                     add_point_force_on_body(body_q, ox, oy, fx, fy, d_pos, bf, bdq, with_jacobian)
 
     return (
-        leg_force, leg_mass, leg_dq, leg_dv,
+        leg_force, leg_gradients, leg_mass, leg_dq, leg_dv,
         body_force, interface_mass, interface_dq, interface_dv,
         tip_contact, body_contact,
     )
@@ -329,34 +338,76 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
 
 
 @njit(cache=True)
-def leg_accelerations(model, leg_force, leg_mass):
-    """Solve M_leg a = F on each leg's free unknowns; returns full (N, 4n) accelerations."""
+def leg_accelerations(model, leg_force, leg_gradients):
+    """Solve (rho M + lambda G G^T) a = F on each leg's free unknowns by the Woodbury
+    identity with the precomputed (rho M)^-1: O(C m^2) per leg instead of an LU.
+    Returns full (N, 4n) accelerations (zero on clamped unknowns)."""
     m = leg_dofs(model)
     f0 = model.first_dof
     free = m - f0
+    constraints = leg_gradients.shape[1]
+    inverse = model.free_mass_inverse
     acceleration = np.zeros((model.legs, m))
-    block = np.empty((free, free))
-    pivots = np.empty(free, dtype=np.int64)
-    rhs = np.empty(free)
+    u = np.empty(free)
+    w = np.empty((constraints, free))
+    small = np.empty((constraints, constraints))
+    pivots = np.empty(constraints, dtype=np.int64)
+    rhs_small = np.empty(constraints)
     for k in range(model.legs):
+        g = leg_gradients[k]
         for i in range(free):
-            rhs[i] = leg_force[k, f0 + i]
+            acc = 0.0
             for j in range(free):
-                block[i, j] = leg_mass[k, f0 + i, f0 + j]
-        lu_factor(block, pivots)
-        lu_solve(block, pivots, rhs)
+                acc += inverse[i, j] * leg_force[k, f0 + j]
+            u[i] = acc
+            for c in range(constraints):
+                acc = 0.0
+                for j in range(free):
+                    acc += inverse[i, j] * g[c, f0 + j]
+                w[c, i] = acc
+        # (I / lambda + G^T A^-1 G) beta = G^T A^-1 F
+        for c in range(constraints):
+            acc = 0.0
+            for i in range(free):
+                acc += g[c, f0 + i] * u[i]
+            rhs_small[c] = acc
+            for d in range(constraints):
+                acc = 0.0
+                for i in range(free):
+                    acc += g[c, f0 + i] * w[d, i]
+                small[c, d] = acc
+            small[c, c] += 1.0 / model.penalty_lambda
+        lu_factor(small, pivots)
+        lu_solve(small, pivots, rhs_small)
         for i in range(free):
-            acceleration[k, f0 + i] = rhs[i]
+            acc = u[i]
+            for c in range(constraints):
+                acc -= w[c, i] * rhs_small[c]
+            acceleration[k, f0 + i] = acc
     return acceleration
+
+
+@njit(cache=True)
+def free_contacts(model):
+    """Contact mode array meaning 'decide every contact from the state'."""
+    return np.full(model.legs + 2, -1, dtype=np.int8)
 
 
 @njit(cache=True)
 def rhs(model, inputs, y):
     """y' = (qdot, M(q)^-1 F(q, qdot)) for the state layout of this module."""
+    return rhs_in_mode(model, inputs, y, free_contacts(model))
+
+
+@njit(cache=True)
+def rhs_in_mode(model, inputs, y, contact_mode):
+    """:func:`rhs` with the contact set held as given by ``contact_mode``."""
     free, body, nq = state_sizes(model)
     f0 = model.first_dof
-    (leg_force, leg_mass, _, _, body_force, interface_mass, _, _, _, _) = evaluate(model, inputs, y, False)
-    acceleration = leg_accelerations(model, leg_force, leg_mass)
+    (leg_force, leg_gradients, _, _, _, body_force, interface_mass, _, _, _, _) = evaluate(
+        model, inputs, y, False, contact_mode
+    )
+    acceleration = leg_accelerations(model, leg_force, leg_gradients)
     out = np.empty(2 * nq)
     out[:nq] = y[nq:]
     for k in range(model.legs):
@@ -370,7 +421,7 @@ def rhs(model, inputs, y):
 
 
 @njit(cache=True)
-def newton_blocks(model, inputs, y):
+def newton_blocks(model, inputs, y, contact_mode):
     """Jacobian of the explicit ODE in factored-friendly form.
 
     Returns (leg_mass, leg_dv, leg_stiffness) restricted to the free unknowns (N, mf, mf)
@@ -381,10 +432,10 @@ def newton_blocks(model, inputs, y):
     m = leg_dofs(model)
     f0 = model.first_dof
     free = m - f0
-    (leg_force, leg_mass, leg_dq, leg_dv, _, interface_mass, interface_dq, interface_dv, _, _) = evaluate(
-        model, inputs, y, True
+    (leg_force, leg_gradients, leg_mass, leg_dq, leg_dv, _, interface_mass, interface_dq, interface_dv, _, _) = (
+        evaluate(model, inputs, y, True, contact_mode)
     )
-    acceleration = leg_accelerations(model, leg_force, leg_mass)
+    acceleration = leg_accelerations(model, leg_force, leg_gradients)
     q_legs, _, _, _ = unpack_state(model, y)
     for k in range(model.legs):
         subtract_mass_derivative(
@@ -470,19 +521,23 @@ def newton_solve(model, blocks, factor, c, b):
 
 @njit(cache=True)
 def dense_jacobian(model, inputs, y):
-    """Full Jacobian of y' = rhs(y) as a dense matrix (for scipy's solvers and tests)."""
+    """Full Jacobian of y' = rhs(y) as a dense matrix (for scipy's solvers and tests).
+
+    M^-1 is applied column by column with the same Woodbury solve as :func:`rhs`: the
+    penalty mass makes cond(M) ~ 1e10, and a dense solve would not agree with rhs to
+    round-off."""
     free, body, nq = state_sizes(model)
-    blocks = newton_blocks(model, inputs, y)
+    contact_mode = free_contacts(model)
+    blocks = newton_blocks(model, inputs, y, contact_mode)
+    leg_gradients = evaluate(model, inputs, y, False, contact_mode)[1]
     leg_mass, leg_dv, leg_stiffness, interface_mass, interface_dv, interface_stiffness = blocks
     legs = model.legs
     p = model.interface.shape[0]
-    mass = np.zeros((nq, nq))
     d_q = np.zeros((nq, nq))
     d_v = np.zeros((nq, nq))
     index = np.empty(legs * p + body, dtype=np.int64)
     for k in range(legs):
         o = k * free
-        mass[o:o + free, o:o + free] = leg_mass[k]
         d_q[o:o + free, o:o + free] = leg_stiffness[k]
         d_v[o:o + free, o:o + free] = leg_dv[k]
         for j in range(p):
@@ -491,30 +546,43 @@ def dense_jacobian(model, inputs, y):
         index[legs * p + a] = legs * free + a
     for i in range(index.shape[0]):
         for j in range(index.shape[0]):
-            mass[index[i], index[j]] += interface_mass[i, j]
             d_q[index[i], index[j]] += interface_stiffness[i, j]
             d_v[index[i], index[j]] += interface_dv[i, j]
     jac = np.zeros((2 * nq, 2 * nq))
     for i in range(nq):
         jac[i, nq + i] = 1.0
-    jac[nq:, :nq] = np.linalg.solve(mass, d_q)
-    jac[nq:, nq:] = np.linalg.solve(mass, d_v)
+    f0 = model.first_dof
+    column_force = np.zeros((legs, leg_dofs(model)))
+    for half in range(2):
+        source = d_q if half == 0 else d_v
+        for col in range(nq):
+            for k in range(legs):
+                for i in range(free):
+                    column_force[k, f0 + i] = source[k * free + i, col]
+            acceleration = leg_accelerations(model, column_force, leg_gradients)
+            for k in range(legs):
+                for i in range(free):
+                    jac[nq + k * free + i, half * nq + col] = acceleration[k, f0 + i]
+            for a in range(body):
+                row = legs * free + a
+                jac[nq + row, half * nq + col] = source[row, col] / interface_mass[legs * p + a, legs * p + a]
     return jac
 
 
 @njit(cache=True)
-def contact_flags(model, y):
-    """In-contact flags of the leg tips (N) and body corners P1, P2 (2), as int8."""
-    flags = np.zeros(model.legs + 2, dtype=np.int8)
+def contact_gaps(model, y):
+    """Signed depth of every contact candidate (N leg tips, then P1, P2): >= 0 means in
+    contact (Eqs. 3.22, 3.52). A body corner excluded by the theta-sign condition of
+    Eq. 3.52 gets -1. The integrator holds the contact set fixed within a step and locates
+    sign changes of these gaps (events) on the dense output."""
+    gaps = np.full(model.legs + 2, -1.0)
     if not model.has_tip_contact:
-        return flags
+        return gaps
     free, body, nq = state_sizes(model)
     tip = leg_dofs(model) - 4 - model.first_dof
     for k in range(model.legs):
-        x = y[k * free + tip]
-        yy = y[k * free + tip + 2]
-        depth, _, _ = penetration(x, yy, model.terrain)
-        flags[k] = depth >= 0.0
+        depth, _, _ = penetration(y[k * free + tip], y[k * free + tip + 2], model.terrain)
+        gaps[k] = depth
     if model.has_body_contact:
         body_q = y[model.legs * free:model.legs * free + 3]
         for c in range(2):
@@ -522,5 +590,15 @@ def contact_flags(model, y):
                 continue
             px, py, _, _ = body_point(body_q, model.contact_point_offsets[c, 0], model.contact_point_offsets[c, 1])
             depth, _, _ = penetration(px, py, model.terrain)
-            flags[model.legs + c] = depth >= 0.0
+            gaps[model.legs + c] = depth
+    return gaps
+
+
+@njit(cache=True)
+def contact_flags(model, y):
+    """In-contact flags (int8) of the leg tips (N) and body corners P1, P2 (2)."""
+    gaps = contact_gaps(model, y)
+    flags = np.zeros(gaps.shape[0], dtype=np.int8)
+    for i in range(gaps.shape[0]):
+        flags[i] = gaps[i] >= 0.0
     return flags

@@ -140,7 +140,13 @@ def finite_difference_jacobian(scene, y, step=1e-5):
 def test_filament_jacobian_matches_finite_differences(name, overrides):
     scene = build_scene(name, overrides)
     rng = np.random.default_rng(3)
-    y = scene.y0 + 0.05 * rng.standard_normal(scene.y0.size)  # a bent, moving, slightly stretched leg
+    # a bent, moving, slightly stretched leg: the static shape plus noise. (Much larger
+    # stretch makes the penalty forces ~1e9 and cond(M) ~ 1e10, and the comparison measures
+    # round-off instead of the Jacobian.)
+    y = static_equilibrium(scene, load_steps=5)
+    nq = scene.n_positions
+    y[:nq] += 1e-3 * rng.standard_normal(nq)
+    y[nq:] += 0.3 * rng.standard_normal(nq)
     analytic = dense_jacobian(scene.model, scene.inputs, y)
     numeric = finite_difference_jacobian(scene, y)
     scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6

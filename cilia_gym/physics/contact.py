@@ -25,17 +25,19 @@ def penetration(x, y, terrain):
 
 
 @njit(cache=True)
-def tip_contact_force(x, y, vx, vy, terrain, epsilon, nu, dforce_dpos, dforce_dvel):
+def tip_contact_force(x, y, vx, vy, terrain, epsilon, nu, mode, dforce_dpos, dforce_dvel):
     """Penalty contact at a leg tip (Eq. 3.22): normal eps*depth along the outward normal
     and viscous friction -nu*(tangential velocity) while the tip is in the terrain.
 
-    On the thesis' flat terrain this is exactly F = (eps (X_terr - X), -nu Ydot). Returns
-    (fx, fy, in_contact); the 2x2 derivatives treat the surface as locally flat.
+    On the thesis' flat terrain this is exactly F = (eps (X_terr - X), -nu Ydot). ``mode``
+    -1 decides contact from the depth (X_tip >= X_terr, Eq. 3.22); 0/1 force it off/on,
+    which the integrator uses to keep the right-hand side smooth within a step.
+    Returns (fx, fy, in_contact); the 2x2 derivatives treat the surface as locally flat.
     """
     depth, nx, ny = penetration(x, y, terrain)
     dforce_dpos[:, :] = 0.0
     dforce_dvel[:, :] = 0.0
-    if depth < 0.0:
+    if (mode < 0 and depth < 0.0) or mode == 0:
         return 0.0, 0.0, False
     tx = -ny
     ty = nx  # unit tangent; friction uses it twice, so its orientation does not matter
@@ -55,12 +57,13 @@ def tip_contact_force(x, y, vx, vy, terrain, epsilon, nu, dforce_dpos, dforce_dv
 
 
 @njit(cache=True)
-def body_contact_force(x, y, terrain, epsilon, dforce_dpos):
+def body_contact_force(x, y, terrain, epsilon, mode, dforce_dpos):
     """Normal-only penalty at a body corner P1/P2 (Eq. 3.52; friction neglected as in the
-    thesis). The theta-sign conditions of Eq. 3.52 are applied by the caller."""
+    thesis). The theta-sign conditions of Eq. 3.52 are applied by the caller; ``mode`` as
+    in :func:`tip_contact_force`."""
     depth, nx, ny = penetration(x, y, terrain)
     dforce_dpos[:, :] = 0.0
-    if depth < 0.0:
+    if (mode < 0 and depth < 0.0) or mode == 0:
         return 0.0, 0.0, False
     dforce_dpos[0, 0] = -epsilon * nx * nx
     dforce_dpos[0, 1] = -epsilon * nx * ny

@@ -91,26 +91,30 @@ def add_inextensibility_penalty(
     eta,
     mu,
     force,
+    gradients,
     mass,
     dforce_dq,
     dforce_dv,
     with_jacobian,
 ):
     """Eq. 3.42 for every constraint; ``constraint_elements`` holds the element bounds
-    (c + 1 entries for c constraints). Adds lambda g g^T to ``mass``."""
+    (c + 1 entries for c constraints). The gradients g_c go to ``gradients`` (C, m): the
+    mass matrix is rho M + lambda sum_c g_c g_c^T, which the caller inverts by Woodbury;
+    with the Jacobian the rank-C term is also added to ``mass``."""
     m = q.shape[0]
-    g = np.empty(m)
     hv = np.empty(m)
     for c in range(constraint_elements.shape[0] - 1):
         e0 = constraint_elements[c]
         e1 = constraint_elements[c + 1]
+        g = gradients[c]
         measure, rate, quadratic_rate = constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, e0, e1, g)
         strength = quadratic_rate + 2.0 * eta * mu * rate + eta * eta * measure
         for i in range(m):
             force[i] -= penalty_lambda * strength * g[i]
-            for j in range(m):
-                mass[i, j] += penalty_lambda * g[i] * g[j]
         if with_jacobian:
+            for i in range(m):
+                for j in range(m):
+                    mass[i, j] += penalty_lambda * g[i] * g[j]
             hessian_times(v, x_dofs, y_dofs, qp_weight, dphi, e0, e1, hv)
             # d/dq: -lambda [g (2 eta mu H v + eta^2 g)^T + strength H]
             # d/dv: -lambda g (2 H v + 2 eta mu g)^T
