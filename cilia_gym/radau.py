@@ -54,6 +54,10 @@ DENSE = np.array(
 NEWTON_MAXITER = 6
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
+SIMULTANEOUS = 1e-6  # step fraction within which contact events count as simultaneous
+MAX_IMMEDIATE_SWITCHES = 4
+NEWTON_CAP_SHRINK = 0.7
+NEWTON_CAP_GROWTH = 1.1
 
 
 class SimulationDiverged(RuntimeError):
@@ -230,6 +234,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
     contact_mode = contact_flags(model, y)
     n_contacts = contact_mode.shape[0]
     switching = np.zeros(n_contacts, dtype=np.bool_)
+    fractions = np.empty(n_contacts)
     f = rhs_in_mode(model, inputs, y, contact_mode)
     stats[STAT_RHS] += 1
     if h_abs <= 0.0:
@@ -249,6 +254,10 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
     factor_h = -1.0
     factor_real = newton_factor(model, blocks, 1.0)
     factor_complex = newton_factor(model, blocks, 1.0 + 0.0j)
+    # Step sizes at which the simplified Newton iteration failed (with a fresh Jacobian):
+    # the nonlinearity, not the error estimate, limits the step there, so growth beyond
+    # that size is relaxed slowly instead of retried at once.
+    newton_cap = np.inf
     while t < t_end:
         if stats[STAT_STEPS] >= max_steps:
             return MAX_STEPS, t, y, h_abs, out, filled
@@ -261,8 +270,11 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
             h_abs = min_step
             h_abs_old = -1.0
             error_norm_old = -1.0
+        if h_abs > newton_cap:
+            h_abs = newton_cap
         rejected = False
         truncated = False
+        immediate_switches = 0
         while True:
             if h_abs < min_step:
                 return STEP_UNDERFLOW, t, y, h_abs, out, filled
@@ -301,6 +313,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
                     current_jac = True
                     factor_h = -1.0
             if not converged:
+                newton_cap = NEWTON_CAP_SHRINK * h
                 h_abs *= 0.5
                 factor_h = -1.0
                 stats[STAT_REJECTED] += 1
@@ -337,27 +350,42 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
             gaps = contact_gaps(model, y_new)
             first = 2.0
             for c in range(n_contacts):
-                switching[c] = (contact_mode[c] == 1 and gaps[c] < -event_tolerance) or (
+                fractions[c] = 2.0
+                if (contact_mode[c] == 1 and gaps[c] < -event_tolerance) or (
                     contact_mode[c] == 0 and gaps[c] > event_tolerance
-                )
-                if switching[c]:
-                    fraction = locate_event(model, y, step_q, c, 1 if contact_mode[c] == 0 else -1)
-                    first = min(first, fraction)
+                ):
+                    fractions[c] = locate_event(model, y, step_q, c, 1 if contact_mode[c] == 0 else -1)
+                    first = min(first, fractions[c])
             if first > 1.0:
                 break
-            # keep only the earliest event(s); redo the step up to just past it
+            # events within SIMULTANEOUS of the first one switch together
             for c in range(n_contacts):
-                if switching[c]:
-                    fraction = locate_event(model, y, step_q, c, 1 if contact_mode[c] == 0 else -1)
-                    switching[c] = fraction <= first * (1.0 + 1e-9)
-            if first * h > 10.0 * min_step and first < 1.0:
-                h_abs = first * h * (1.0 + 1e-9)
-                truncated = True
+                switching[c] = fractions[c] <= first + SIMULTANEOUS
+            if first * h <= 10.0 * min_step or first * h <= SIMULTANEOUS * h:
+                if immediate_switches >= MAX_IMMEDIATE_SWITCHES:
+                    # chattering at the switching surface: accept and let the next step decide
+                    truncated = True
+                    break
+                # the event sits at the start of the step: switch there and redo the step
+                immediate_switches += 1
+                for c in range(n_contacts):
+                    if switching[c]:
+                        contact_mode[c] = 1 - contact_mode[c]
+                        stats[STAT_SWITCHES] += 1
+                f = rhs_in_mode(model, inputs, y, contact_mode)
+                blocks = newton_blocks(model, inputs, y, contact_mode)
+                stats[STAT_RHS] += 1
+                stats[STAT_JAC] += 1
+                current_jac = True
                 factor_h = -1.0
-                stats[STAT_REJECTED] += 1
+                have_dense = False
+                rejected = False
                 continue
+            # redo the step up to just past the event
+            h_abs = first * h * (1.0 + 1e-9)
             truncated = True
-            break
+            factor_h = -1.0
+            stats[STAT_REJECTED] += 1
 
         recompute_jac = n_iter > 2 and rate > 1e-3
         factor = min(MAX_FACTOR, safety * predict_factor(h_abs, h_abs_old, error_norm, error_norm_old))
@@ -393,6 +421,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
         y = y_new
         f = f_new
         h_abs = h_abs * factor
+        newton_cap *= NEWTON_CAP_GROWTH
         stats[STAT_STEPS] += 1
         while filled < t_out.shape[0] and t_out[filled] <= t:
             out[filled] = dense_state(dense_y, dense_q, (t_out[filled] - dense_t) / dense_h)

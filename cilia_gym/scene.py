@@ -90,16 +90,17 @@ def initial_leg_shapes(config: SceneConfig, mesh: HermiteMesh) -> np.ndarray:
     return q
 
 
-def perturb_transverse(q_leg: np.ndarray, mesh: HermiteMesh, amplitude: float, angle_deg: float) -> np.ndarray:
+def perturb_transverse(q_leg: np.ndarray, mesh: HermiteMesh, amplitude: float) -> np.ndarray:
     """Add the static tip-load deflection shape w(s) = A (3 s^2 l - s^3)/(2 l^3) (tip value A)
-    perpendicular to a straight leg at ``angle_deg``; used by the free-vibration scene."""
+    perpendicular to a straight leg (normal = tangent turned by -90 degrees); used by the
+    free-vibration scene and energy checks."""
     if amplitude == 0.0:
         return q_leg
     l = mesh.length
     s = mesh.node_s
     w = amplitude * (3 * s**2 * l - s**3) / (2 * l**3)
     dw = amplitude * (6 * s * l - 3 * s**2) / (2 * l**3)
-    normal = np.array([np.sin(np.radians(angle_deg)), -np.cos(np.radians(angle_deg))])
+    normal = np.array([q_leg[3], -q_leg[1]])
     q = q_leg.copy()
     q[0::4] += w * normal[0]
     q[2::4] += w * normal[1]
@@ -197,7 +198,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
 
     q_legs = initial_leg_shapes(config, mesh)
     if config.initial.perturbation:
-        q_legs = np.array([perturb_transverse(q, mesh, config.initial.perturbation, leg.clamp_angle) for q in q_legs])
+        q_legs = np.array([perturb_transverse(q, mesh, config.initial.perturbation) for q in q_legs])
 
     geometry = body_geometry(config) if not clamped else None
     if geometry is not None:

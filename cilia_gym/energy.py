@@ -1,0 +1,80 @@
+"""Mechanical energy of a state (for conservation checks and the energy balance).
+
+E = sum over legs [ 1/2 rho qdot^T M qdot + K_M/2 q^T B q - rho g int X ds (Eq. 3.11)
+                    + lambda/2 (Vdot^2 + eta^2 V^2) (the penalty oscillator, Eq. 3.41) ]
+    + 1/2 m |r_C dot|^2 + 1/2 I thetadot^2 - m g X_body (Eqs. 3.44, 3.46)
+    + sum over springs 1/2 k (gamma - L)^2 + contact penalty energy eps/2 depth^2.
+
+Without damping, friction, actuation and the 2 eta mu dissipator this is conserved; the
+internal shear energy -a int F kappa is included when the scene has shear.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scene import Scene
+from .system import BODY_FREE, contact_gaps
+
+
+def mechanical_energy(scene: Scene, y: np.ndarray) -> float:
+    model, mesh = scene.model, scene.mesh
+    q_legs, v_legs, body_q, body_v = scene.legs_state(y)
+    energy = 0.0
+    for q, v in zip(q_legs, v_legs):
+        energy += 0.5 * model.density * v @ mesh.mass @ v
+        energy += 0.5 * model.bending_rigidity * q @ mesh.bending @ q
+        if model.has_gravity:
+            energy -= model.density * model.gravity * (mesh.gravity_load @ q)
+        for c in range(len(model.constraint_elements) - 1):
+            e0, e1 = model.constraint_elements[c], model.constraint_elements[c + 1]
+            xs = q[mesh.x_dofs[e0:e1]] @ mesh.dphi.T
+            ys = q[mesh.y_dofs[e0:e1]] @ mesh.dphi.T
+            xsd = v[mesh.x_dofs[e0:e1]] @ mesh.dphi.T
+            ysd = v[mesh.y_dofs[e0:e1]] @ mesh.dphi.T
+            measure = np.sum((xs**2 + ys**2 - 1.0) * mesh.qp_weight)
+            rate = np.sum(2.0 * (xs * xsd + ys * ysd) * mesh.qp_weight)
+            energy += 0.5 * model.penalty_lambda * (rate**2 + model.penalty_eta**2 * measure**2)
+        if model.has_tip_load:
+            energy -= model.tip_force @ np.array([q[-4], q[-2]])
+    if model.has_shear:
+        for k, q in enumerate(q_legs):
+            xs = q[mesh.x_dofs] @ mesh.dphi.T
+            ys = q[mesh.y_dofs] @ mesh.dphi.T
+            xc = q[mesh.x_dofs] @ mesh.ddphi.T
+            yc = q[mesh.y_dofs] @ mesh.ddphi.T
+            kappa = xs * yc - ys * xc
+            energy -= model.filament_spacing * np.sum(scene.inputs.shear_resultant[k] * kappa * mesh.qp_weight)
+    if model.body_mode == BODY_FREE:
+        energy += 0.5 * model.body_mass * (body_v[0] ** 2 + body_v[1] ** 2) + 0.5 * model.body_inertia * body_v[2] ** 2
+        if model.has_gravity:
+            energy -= model.body_mass * model.gravity * body_q[0]
+    if model.has_springs:
+        energy += spring_energy(scene, q_legs, body_q)
+    if model.has_tip_contact:
+        gaps = contact_gaps(model, np.ascontiguousarray(y))
+        energy += 0.5 * model.contact_epsilon * np.sum(np.maximum(gaps, 0.0) ** 2)
+    return float(energy)
+
+
+def attachment_points(scene: Scene, body_q: np.ndarray) -> np.ndarray:
+    """(N+2, 2) spring attachment points B_1..B_{N+2} (Eq. 3.3)."""
+    model = scene.model
+    if model.body_mode != BODY_FREE:
+        return np.asarray(model.fixed_attachments)
+    c, s = np.cos(body_q[2]), np.sin(body_q[2])
+    rotation = np.array([[c, -s], [s, c]])
+    return body_q[:2] + model.attachment_offsets @ rotation.T
+
+
+def spring_energy(scene: Scene, q_legs: np.ndarray, body_q: np.ndarray) -> float:
+    model = scene.model
+    bases = np.stack([q_legs[:, 0], q_legs[:, 2]], axis=1)
+    points = attachment_points(scene, body_q)
+    chain = np.vstack([points[:1], bases, points[-1:]])
+    alpha_lengths = np.linalg.norm(np.diff(chain, axis=0), axis=1)
+    beta_lengths = np.linalg.norm(bases - points[1:-1], axis=1)
+    return float(
+        0.5 * model.alpha * np.sum((alpha_lengths - model.alpha_length) ** 2)
+        + 0.5 * model.beta * np.sum((beta_lengths - model.beta_length) ** 2)
+    )
