@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(PY) -m cilia_gym simulate cantilever_gravity --out runs/cantilever_gravity
+	$(PY) -m cilia_gym simulate thesis --out runs/thesis
 
 test: $(STAMP)
 	$(PY) -m pytest -q

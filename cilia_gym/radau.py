@@ -17,6 +17,7 @@ in numba (one call per integration interval), so Python overhead is paid once pe
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -210,12 +211,16 @@ def locate_event(model, y_old, q, contact, target_sign):
     return high
 
 
-@njit(cache=True)
-def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_step, max_steps, event_tolerance, stats):
+@njit(cache=True, nogil=True)
+def radau_integrate(
+    model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_step, max_steps, event_tolerance, stats, progress
+):
     """Integrate y' = rhs(y) from t to t_end with inputs held constant.
 
     ``t_out`` (sorted, within [t, t_end]) are the output times (dense output). ``h_abs``
-    <= 0 asks for an automatic first step. ``stats`` (8 ints) is updated in place.
+    <= 0 asks for an automatic first step. ``stats`` (8 ints) is updated in place, and
+    ``progress[0]`` holds the current time (the GIL is released, so another thread can
+    show it).
     Returns (status, t, y, h_abs, outputs (len(t_out), n), number of outputs filled).
 
     Contact switches (Eqs. 3.22, 3.52) make the right-hand side non-smooth. The contact set
@@ -423,6 +428,7 @@ def radau_integrate(model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_st
         h_abs = h_abs * factor
         newton_cap *= NEWTON_CAP_GROWTH
         stats[STAT_STEPS] += 1
+        progress[0] = t
         while filled < t_out.shape[0] and t_out[filled] <= t:
             out[filled] = dense_state(dense_y, dense_q, (t_out[filled] - dense_t) / dense_h)
             filled += 1
@@ -461,15 +467,33 @@ class RadauSolver:
         self.y = np.ascontiguousarray(self.y, dtype=float)
         self._counts = np.zeros(8, dtype=np.int64)
 
-    def advance(self, t_end: float, t_out=()) -> np.ndarray:
-        """Integrate to ``t_end``; return states (len(t_out), n) at the requested times."""
+    def advance(self, t_end: float, t_out=(), on_progress=None) -> np.ndarray:
+        """Integrate to ``t_end``; return states (len(t_out), n) at the requested times.
+
+        ``on_progress(t)``, if given, is called about ten times a second from this thread
+        while the integration runs in a worker thread (the numba loop releases the GIL).
+        """
         t_out = np.ascontiguousarray(t_out, dtype=float)
-        start = time.perf_counter()
-        status, t, y, h_abs, out, filled = radau_integrate(
+        progress = np.array([self.t])
+        args = (
             self.model, self.inputs, float(self.t), self.y, float(t_end), t_out,
             float(self.rtol), float(self.atol), float(self.h_abs), float(self.max_step), int(self.max_steps),
-            float(self.event_tolerance), self._counts,
+            float(self.event_tolerance), self._counts, progress,
         )
+        start = time.perf_counter()
+        if on_progress is None:
+            status, t, y, h_abs, out, filled = radau_integrate(*args)
+        else:
+            box = []
+            worker = threading.Thread(target=lambda: box.append(radau_integrate(*args)), daemon=True)
+            worker.start()
+            while worker.is_alive():
+                worker.join(0.1)
+                on_progress(float(progress[0]))
+            if not box:
+                raise SimulationDiverged(f"integration thread failed near t = {progress[0]:.6g}", float(progress[0]), "internal error")
+            status, t, y, h_abs, out, filled = box[0]
+            on_progress(float(progress[0]))
         self.stats.wall_s += time.perf_counter() - start
         c = self._counts
         self.stats.steps, self.stats.rejected = int(c[STAT_STEPS]), int(c[STAT_REJECTED])

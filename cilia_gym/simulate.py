@@ -157,20 +157,18 @@ def simulate(
         integrator = RadauSolver(
             scene.model, scene.inputs, 0.0, scene.y0, rtol=solver.rtol, atol=solver.atol, max_steps=solver.max_steps
         )
-        chunks = np.array_split(times, min(50, len(times))) if progress and solver.t_final > 2.0 else [times]
-        bar = None
-        if len(chunks) > 1:
+        if progress and solver.t_final > 2.0:
             from tqdm import tqdm
 
-            bar = tqdm(total=solver.t_final, unit="s", desc=scene.config.scene.name, bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}]")
-        states = []
-        for chunk in chunks:
-            states.append(integrator.advance(chunk[-1], chunk))
-            if bar is not None:
-                bar.n = float(chunk[-1])
-                bar.refresh()
-        if bar is not None:
-            bar.close()
+            with tqdm(total=solver.t_final, unit="s", desc=scene.config.scene.name,
+                      bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}]") as bar:
+                def update(t: float) -> None:
+                    bar.n = t
+                    bar.refresh()
+
+                states = [integrator.advance(solver.t_final, times, on_progress=update)]
+        else:
+            states = [integrator.advance(solver.t_final, times)]
         y = np.concatenate(states)
         stats = integrator.stats
     elif solver.method in SCIPY_METHODS:
