@@ -58,7 +58,7 @@ CANTILEVER = {
 
 # Expected non-default values per scene file.
 SCENE_VALUES = {
-    "thesis": {"solver.dt_out": 0.05, "robot.legs": 9, "body.mode": "free"},
+    "thesis": {"solver.dt_out": 0.05, "solver.rtol": 1e-2, "solver.atol": 1e-2, "robot.legs": 9, "body.mode": "free"},
     "cantilever_gravity": {**CANTILEVER, "gravity.g": 9.81, "solver.t_final": 2.0, "solver.dt_out": 0.01},
     "cantilever_tip_load": {**CANTILEVER, "gravity.g": 0.0, "load.tip_force": 50.0,
                             "solver.t_final": 5.0, "solver.dt_out": 0.05},
