@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test install bench clean
+.PHONY: demo test install bench clean clean-cache
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -25,3 +25,7 @@ bench: $(STAMP)
 
 clean:
 	rm -rf runs .pytest_cache
+
+# numba does not notice edits to kernels that a cached kernel calls from another module
+clean-cache:
+	find cilia_gym -name "*.nbi" -delete -o -name "*.nbc" -delete

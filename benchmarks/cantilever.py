@@ -277,6 +277,8 @@ def parse_args(argv=None):
                    "3 repeats, output in results/quick/")
     p.add_argument("--repeats", type=int, help="timed runs per case (default 5, quick 3)")
     p.add_argument("--budget", type=float, help="wall-clock budget of one run [s] (default 300, quick 60)")
+    p.add_argument("--ref-timeout", type=float, help="budget of the rtol 1e-8 refined reference before falling "
+                   "back to rtol 1e-7 [s] (default 600, quick 120)")
     p.add_argument("--long-run", type=float, default=60.0, help="runs longer than this [s] stop a series after 3")
     p.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     p.add_argument("--parts", default="a,b,first", help="comma-separated subset of a, b, first")

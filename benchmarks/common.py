@@ -210,16 +210,20 @@ def machine_info() -> dict[str, str]:
         nproc = subprocess.run(["nproc"], capture_output=True, text=True).stdout.strip()
     except OSError:
         nproc = str(os.cpu_count())
-    load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     return {
         "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC"),
         "nproc": nproc,
         "cpu": cpu,
-        "load average (1/5/15 min) at start": load,
+        "load average (1/5/15 min) at start": load_average(),
         "python": platform.python_version(),
         "numpy / scipy / numba": f"{numpy.__version__} / {scipy.__version__} / {numba.__version__}",
         "platform": platform.platform(),
     }
+
+
+def load_average() -> str:
+    """1/5/15-minute load average (other jobs on the machine disturb the timings)."""
+    return ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def command_line() -> str:
@@ -229,8 +233,10 @@ def command_line() -> str:
 
 
 def header(title: str, info: dict[str, str], command: str) -> list[str]:
+    """Title, command and machine info (plus the load average now, at the end of the run)."""
     lines = [f"# {title}", "", f"Command: `{command}`", ""]
     lines += [f"- {key}: {value}" for key, value in info.items()]
+    lines += [f"- load average (1/5/15 min) at end: {load_average()}"]
     return lines + [""]
 
 
@@ -245,6 +251,8 @@ def fmt(value: Any, digits: int = 3) -> str:
     if isinstance(value, float):
         if math.isnan(value):
             return ""
+        if 1e3 <= abs(value) < 1e7:
+            return f"{value:.0f}"
         return f"{value:.{digits}g}"
     return str(value)
 
@@ -271,15 +279,16 @@ def write_csv(rows: Sequence[dict], path: Path) -> None:
 
 
 def solver_stats(result) -> dict:
-    """Solver statistics of a ``SimulationResult`` as plain ints (steps = None if unknown)."""
+    """Solver statistics of a ``SimulationResult`` as plain numbers (None if not reported)."""
     s = result.stats
+    known = s.steps >= 0  # scipy reports neither accepted/rejected steps nor linear solves
     return {
-        "steps": int(s.steps) if s.steps >= 0 else None,
-        "rejected": int(s.rejected),
+        "steps": int(s.steps) if known else None,
+        "rejected": int(s.rejected) if known else None,
         "rhs_evals": int(s.rhs_evals),
         "jac_evals": int(s.jac_evals),
         "factorizations": int(s.factorizations),
-        "linear_solves": int(s.linear_solves),
+        "linear_solves": int(s.linear_solves) if known else None,
         "contact_switches": int(s.contact_switches),
         "wall_s": float(s.wall_s),
         "compile_s": float(result.compile_s),

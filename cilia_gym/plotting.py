@@ -443,3 +443,25 @@ def make_figures(result, out_dir) -> list[Path]:
     paths.append(_fig_inextensibility(data, out / "inextensibility.png"))
     paths.append(_animation(data, out / "animation.gif"))
     return paths
+
+
+def render_frame(scene, y, figure=None, show: bool = False):
+    """One frame of the robot at state ``y`` as an (H, W, 3) uint8 array (for the env's
+    ``render``). Reuses ``figure`` (returned) between calls; ``show`` also draws it on screen."""
+    from .radau import SolverStats
+    from .simulate import SimulationResult
+
+    result = SimulationResult(scene, np.array([0.0]), np.asarray(y)[None, :], SolverStats(), 0.0, "radau", 0.0, 0.0)
+    data = _Data(result)
+    if figure is None:
+        figure, ax = plt.subplots(figsize=(8.0, 3.0), dpi=80)
+        figure.render_state = {"ax": ax, "artists": draw_frame(ax, data, 0, leg_width=1.6)}
+    state = figure.render_state
+    draw_frame(state["ax"], data, 0, state["artists"])
+    width = data.robot_length() + 4.0
+    _style_config_axes(state["ax"], _x_limits(data, [0]), _y_window(data, 0, width))
+    figure.canvas.draw()
+    frame = np.asarray(figure.canvas.buffer_rgba())[..., :3].copy()
+    if show:
+        plt.pause(0.001)
+    return frame, figure

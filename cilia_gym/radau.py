@@ -213,7 +213,8 @@ def locate_event(model, y_old, q, contact, target_sign):
 
 @njit(cache=True, nogil=True)
 def radau_integrate(
-    model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_step, max_steps, event_tolerance, stats, progress
+    model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_step, max_steps, event_tolerance,
+    velocity_error_time, stats, progress
 ):
     """Integrate y' = rhs(y) from t to t_end with inputs held constant.
 
@@ -327,6 +328,8 @@ def radau_integrate(
             ze = (z[0] * ERROR_WEIGHTS[0] + z[1] * ERROR_WEIGHTS[1] + z[2] * ERROR_WEIGHTS[2]) / h
             error = newton_solve(model, blocks, factor_real, MU_REAL / h, f + ze)
             stats[STAT_SOLVES] += 1
+            if velocity_error_time > 0.0:
+                error[n // 2:] *= min(1.0, h / velocity_error_time)
             scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
             error_norm = rms_norm(error / scale)
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
@@ -336,6 +339,8 @@ def radau_integrate(
                 )
                 stats[STAT_RHS] += 1
                 stats[STAT_SOLVES] += 1
+                if velocity_error_time > 0.0:
+                    error[n // 2:] *= min(1.0, h / velocity_error_time)
                 error_norm = rms_norm(error / scale)
             if not np.isfinite(error_norm):
                 error_norm = np.inf
@@ -461,6 +466,7 @@ class RadauSolver:
     max_steps: int = 1_000_000
     h_abs: float = 0.0
     event_tolerance: float = 1e-8
+    velocity_error_time: float = 0.0
     stats: SolverStats = field(default_factory=SolverStats)
 
     def __post_init__(self):
@@ -478,7 +484,7 @@ class RadauSolver:
         args = (
             self.model, self.inputs, float(self.t), self.y, float(t_end), t_out,
             float(self.rtol), float(self.atol), float(self.h_abs), float(self.max_step), int(self.max_steps),
-            float(self.event_tolerance), self._counts, progress,
+            float(self.event_tolerance), float(self.velocity_error_time), self._counts, progress,
         )
         start = time.perf_counter()
         if on_progress is None:

@@ -1,0 +1,5 @@
+"""Gymnasium environments."""
+
+from .ciliabot import CiliaBotEnv
+
+__all__ = ["CiliaBotEnv"]

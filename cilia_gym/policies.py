@@ -1,0 +1,62 @@
+"""Reference policies with the stable-baselines3 ``predict`` interface.
+
+``ThesisPolicy`` is the thesis controller M0 = Kp(-omega - psidot) (Eq. 3.21):
+
+* in ``"rate"`` mode it commands the target rate -omega on every actuated leg; the P-law
+  then runs continuously inside the integrator, so CiliaBot with this policy reproduces
+  the standalone thesis run;
+* in ``"moment"`` mode it is a *sampled* P-law M0 = K (-omega - psidot) held over each
+  control step. The continuous gain Kp = 500 is unstable when sampled at any RL control
+  rate (the base-slope dynamics decay at ~1e6 1/s), so the sampled gain defaults to
+  ``sampled_gain`` = 5 N m s: it keeps the legs turning forward at roughly omega, but
+  tracks the rate far less tightly than the continuous law and lets the phase lags drift.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class _Policy:
+    def __init__(self, env):
+        self.env = env.unwrapped
+        self.action_space = env.action_space
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        observation = np.asarray(observation)
+        if observation.ndim == 2:
+            actions = np.stack([self._act(o) for o in observation])
+        else:
+            actions = self._act(observation)
+        return actions.astype(np.float32), state
+
+
+class ThesisPolicy(_Policy):
+    def __init__(self, env, omega: float = 0.5, sampled_gain: float = 5.0):
+        super().__init__(env)
+        self.omega = omega
+        self.sampled_gain = sampled_gain
+        if self.env.action_mode == "shear":
+            raise ValueError("ThesisPolicy: the thesis controller acts through base moments ('moment' or 'rate' mode)")
+
+    def _act(self, observation):
+        env = self.env
+        legs = env.scene.legs
+        rate = observation[2 * legs:3 * legs][env.actuated]
+        if env.action_mode == "rate":
+            return np.full(len(env.actuated), -self.omega / env.max_rate)
+        return np.clip(self.sampled_gain * (-self.omega - rate) / env.max_moment, -1.0, 1.0)
+
+
+class ZeroPolicy(_Policy):
+    def _act(self, observation):
+        return np.zeros(self.action_space.shape)
+
+
+class RandomPolicy(_Policy):
+    def __init__(self, env, seed: int | None = None):
+        super().__init__(env)
+        self.rng = np.random.default_rng(seed)
+
+    def _act(self, observation):
+        return self.rng.uniform(-1.0, 1.0, size=self.action_space.shape)
