@@ -143,3 +143,19 @@ def test_energy_is_conserved_without_dissipation_and_decays_with_it(damping, mu)
     else:
         assert np.all(np.diff(energies) < 0)
         assert energies[0] - energies[-1] > 1e-3 * kinetic.max()
+
+
+def test_short_thesis_run_matches_the_stored_reference():
+    """2 s of the thesis run at the default tolerance against the stored rtol 1e-6
+    reference (python -m benchmarks.reference thesis --t-final 2 --rtol 1e-6)."""
+    from benchmarks.reference import load
+
+    reference = load("thesis", 2.0, 1e-6)
+    assert reference["meta"]["check_body_max_deviation"] < 1e-6  # the reference is converged
+    from cilia_gym.simulate import simulate
+
+    result = simulate("thesis", t_final=2.0, dt_out=0.05)
+    body = result.diagnostics()["body"]
+    distance = reference["body"][-1, 1] - reference["body"][0, 1]
+    assert distance > 0.5  # it walks forward along +Y
+    assert np.max(np.abs(body[:, :2] - reference["body"][:, :2])) < 1e-3 * distance
