@@ -47,7 +47,7 @@ def atol_for(rtol: float) -> float:
 def scene_for(nodes: int, extra=()):
     from cilia_gym import build_scene
 
-    return build_scene(SCENE, [f"leg.nodes={nodes}", *extra])
+    return build_scene(SCENE, [f"leg.nodes={nodes}", "solver.max_steps=1000000000", *extra])
 
 
 def tip_error(tip: np.ndarray, ref_tip: np.ndarray) -> float:
@@ -119,7 +119,7 @@ def compute_refined(nodes: int, rtol: float) -> dict:
     """Tight-tolerance radau solution at ``nodes`` (same fields as benchmarks/reference.py)."""
     from cilia_gym.simulate import simulate
 
-    scene = scene_for(nodes, ["solver.max_steps=1000000000"])
+    scene = scene_for(nodes)
     result = simulate(scene, t_final=T_FINAL, dt_out=DT_OUT, rtol=rtol, atol=atol_for(rtol), method="radau")
     d = result.diagnostics()
     meta = {"scene": SCENE, "t_final": T_FINAL, "rtol": rtol, "atol": atol_for(rtol), "wall_s": result.stats.wall_s,
@@ -242,7 +242,8 @@ def write_report(args, info, rows_a, rows_b, ref_rtol, ref_note, rows_first) -> 
     lines += [f"Scene `{SCENE}`, t_final {T_FINAL:g} s, output every {DT_OUT:g} s. Times are medians over "
               f"`runs` runs of the solver's steady-state wall time (`result.stats.wall_s`, kernels already "
               f"compiled); each run had a budget of {args.budget:g} s (runs longer than {args.long_run:g} s stop "
-              f"the series after 3 runs). scipy does not report accepted steps (blank).", ""]
+              f"the series after 3 runs). radau's step cap is lifted (`solver.max_steps=1e9`). scipy does not "
+              "report accepted/rejected steps (blank).", ""]
     if rows_a:
         lines += [f"## (a) Time-integration error (n = {BASE_NODES}, atol = 1e-3 rtol)", "",
                   f"Error: max over the output times of |tip - tip_ref| against the n = {BASE_NODES}, "

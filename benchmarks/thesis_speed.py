@@ -53,10 +53,13 @@ QUICK = dict(t_final=2.0, pairs=[(1e-1, 1e-2), (1e-2, 1e-2)], legs=[3, 9], nodes
              repeats=3, budget=300.0, out=RESULTS / "quick")
 
 
+NO_STEP_CAP = "solver.max_steps=1000000000"  # the default cap (1e6) is below what tight tolerances need
+
+
 def make_scene(overrides=()):
     from cilia_gym import build_scene
 
-    return build_scene(SCENE, list(overrides))
+    return build_scene(SCENE, [NO_STEP_CAP, *overrides])
 
 
 def warm_up(scene) -> float:
@@ -278,7 +281,8 @@ def write_report(args, info, rows_first, rows_a, note_a, rows_b, rows_c) -> None
     lines = header("Thesis run: speed, accuracy and scaling", info, command_line())
     lines += [f"Solver: radau (cilia_gym.radau), output every {DT_OUT:g} s. Times are medians over `runs` runs of "
               "the solver's steady-state wall time (`result.stats.wall_s`, kernels compiled beforehand); a run "
-              f"longer than {args.long_run:g} s ends a series after 3 runs.", ""]
+              f"longer than {args.long_run:g} s ends a series after 3 runs. The step cap is lifted "
+              f"(`{NO_STEP_CAP}`; the rtol 1e-6 reference needed more than the default 1e6 steps).", ""]
     if rows_first:
         lines += ["## First call (numba compilation or cache load)", "",
                   "`python -c` in two fresh processes, one after the other: build the thesis scene and simulate "

@@ -447,6 +447,23 @@ def radau_integrate(
     return OK, t, y, h_abs, out, filled
 
 
+def check_inputs(model, inputs) -> None:
+    """Raise ValueError naming the input whose shape or values are wrong."""
+    legs = model.legs
+    expected = {
+        "base_moment": (legs,),
+        "rate_target": (legs,),
+        "rate_gain": (legs,),
+        "shear_resultant": (legs, model.x_dofs.shape[0], model.qp_weight.shape[0]),
+    }
+    for name, shape in expected.items():
+        value = getattr(inputs, name)
+        if not isinstance(value, np.ndarray) or value.shape != shape or value.dtype != np.float64:
+            raise ValueError(f"inputs.{name}: expected a float64 array of shape {shape}, got {np.shape(value)}")
+        if not np.all(np.isfinite(value)):
+            raise ValueError(f"inputs.{name}: expected finite values, got {value.ravel()[:6]}...")
+
+
 @dataclass
 class RadauSolver:
     """Radau IIA driver for one scene; inputs may change between :meth:`advance` calls.
@@ -472,6 +489,16 @@ class RadauSolver:
     def __post_init__(self):
         self.y = np.ascontiguousarray(self.y, dtype=float)
         self._counts = np.zeros(8, dtype=np.int64)
+        nq = self.model.legs * (self.model.x_dofs.shape[0] * 4 + 4 - self.model.first_dof) + (
+            3 if self.model.body_mode == 2 else 0
+        )
+        if self.y.shape != (2 * nq,):
+            raise ValueError(f"state: expected shape ({2 * nq},) for this scene, got {self.y.shape}")
+        if not np.all(np.isfinite(self.y)):
+            bad = np.flatnonzero(~np.isfinite(self.y))
+            raise ValueError(f"state: expected finite values, got non-finite entries at indices {bad[:10].tolist()}")
+        if not (0 < self.rtol < 1 and self.atol > 0):
+            raise ValueError(f"rtol, atol: expected 0 < rtol < 1 and atol > 0, got {self.rtol}, {self.atol}")
 
     def advance(self, t_end: float, t_out=(), on_progress=None) -> np.ndarray:
         """Integrate to ``t_end``; return states (len(t_out), n) at the requested times.
@@ -480,6 +507,11 @@ class RadauSolver:
         while the integration runs in a worker thread (the numba loop releases the GIL).
         """
         t_out = np.ascontiguousarray(t_out, dtype=float)
+        if not t_end > self.t:
+            raise ValueError(f"t_end: expected a time after the current t = {self.t}, got {t_end}")
+        if t_out.size and (np.any(np.diff(t_out) < 0) or t_out[0] < self.t or t_out[-1] > t_end):
+            raise ValueError(f"t_out: expected sorted times within [{self.t}, {t_end}]")
+        check_inputs(self.model, self.inputs)
         progress = np.array([self.t])
         args = (
             self.model, self.inputs, float(self.t), self.y, float(t_end), t_out,
