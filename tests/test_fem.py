@@ -54,7 +54,6 @@ def test_shape_functions_interpolate_nodal_values_and_slopes():
 
 def test_mesh_reproduces_a_cubic_exactly():
     mesh = build_mesh(2.0, 4)
-    s = mesh.node_s
     x = lambda s: 0.3 - s + 0.5 * s**3
     dx = lambda s: -1 + 1.5 * s**2
     q = mesh.interpolate_shape(lambda r: np.array([x(r), 2 * x(r)]), lambda r: np.array([dx(r), 2 * dx(r)]))

@@ -10,10 +10,10 @@ from cilia_gym.analytic import (
     internally_driven_curvature,
     self_weight_tip_deflection,
 )
-from cilia_gym.fem import hermite_shape
 from cilia_gym.simulate import simulate
 from cilia_gym.statics import static_equilibrium
 from cilia_gym.system import dense_jacobian, rhs
+from cilia_gym.testing import finite_difference_jacobian
 
 
 def tip_of(scene, y):
@@ -117,18 +117,6 @@ def test_straight_leg_with_internal_shear_stays_finite():
     assert np.all(np.isfinite(jac))
 
 
-def finite_difference_jacobian(scene, y, step=1e-5):
-    # central differences; smaller steps drown in round-off (the penalty mass lambda g g^T ~ 1e4)
-    columns = []
-    for k in range(y.size):
-        d = step * max(1.0, abs(y[k]))
-        plus, minus = y.copy(), y.copy()
-        plus[k] += d
-        minus[k] -= d
-        columns.append((rhs(scene.model, scene.inputs, plus) - rhs(scene.model, scene.inputs, minus)) / (2 * d))
-    return np.array(columns).T
-
-
 @pytest.mark.parametrize(
     "name, overrides",
     [
@@ -148,6 +136,6 @@ def test_filament_jacobian_matches_finite_differences(name, overrides):
     y[:nq] += 1e-3 * rng.standard_normal(nq)
     y[nq:] += 0.3 * rng.standard_normal(nq)
     analytic = dense_jacobian(scene.model, scene.inputs, y)
-    numeric = finite_difference_jacobian(scene, y)
+    numeric = finite_difference_jacobian(scene.model, scene.inputs, y, step=1e-5)
     scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-5

@@ -10,7 +10,8 @@ from cilia_gym.physics.filament import add_gravity
 from cilia_gym.physics.springs import spring_force
 from cilia_gym.radau import RadauSolver
 from cilia_gym.scene import basal_angles, body_geometry, tip_positions
-from cilia_gym.system import contact_flags, contact_gaps, dense_jacobian, rhs
+from cilia_gym.system import contact_flags, contact_gaps, dense_jacobian
+from cilia_gym.testing import finite_difference_jacobian
 
 THESIS = build_scene("thesis")
 
@@ -69,17 +70,6 @@ def test_positive_base_moment_increases_the_basal_angle():
     y = solver.advance(0.05, [0.05])[0]
     change = np.angle(np.exp(1j * (basal_angles(scene.legs_state(y)[0]) - basal_angles(scene.legs_state(scene.y0)[0]))))
     assert np.all(change > 1e-4)
-
-
-def finite_difference_jacobian(model, inputs, y, step=1e-6):
-    columns = []
-    for k in range(y.size):
-        d = step * max(1.0, abs(y[k]))
-        plus, minus = y.copy(), y.copy()
-        plus[k] += d
-        minus[k] -= d
-        columns.append((rhs(model, inputs, plus) - rhs(model, inputs, minus)) / (2 * d))
-    return np.array(columns).T
 
 
 def robot_states():

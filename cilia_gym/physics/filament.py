@@ -3,7 +3,6 @@
 Unknowns of one leg follow :mod:`cilia_gym.fem` (node by node: X, X', Y, Y').
 """
 
-import numpy as np
 from numba import njit
 
 
