@@ -34,8 +34,10 @@ METHODS = ("radau", "scipy-Radau", "scipy-BDF", "scipy-LSODA")
 BASE_NODES = 5  # part (a); the stored reference has n = 5
 BASE_REF_RTOL = 1e-9
 
-FULL = dict(rtols=[1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8], nodes=[3, 5, 9, 17, 33], disc_rtol=1e-6,
-            ref_nodes=33, ref_rtols=[1e-8, 1e-7], ref_timeout=600.0, budget=300.0, repeats=5, out=RESULTS)
+# n = 33 is left out: at rtol 1e-6 its 2 s drop takes ~20 min (the error control resolves its
+# highest bending modes, ~(n-1)^2 times faster than n = 5's), beyond a benchmark's budget.
+FULL = dict(rtols=[1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7], nodes=[3, 5, 9, 17], disc_rtol=1e-6,
+            ref_nodes=17, ref_rtols=[1e-7], ref_timeout=900.0, budget=300.0, repeats=5, out=RESULTS)
 QUICK = dict(rtols=[1e-2, 1e-4], nodes=[3, 5], disc_rtol=1e-6,
              ref_nodes=9, ref_rtols=[1e-7], ref_timeout=120.0, budget=60.0, repeats=3, out=RESULTS / "quick")
 

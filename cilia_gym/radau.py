@@ -52,7 +52,7 @@ DENSE = np.array(
         [1 / 3, -8 / 3, 10 / 3],
     ]
 )
-NEWTON_MAXITER = 6
+NEWTON_MAXITER = 10  # Hairer uses 7; the P-law nonlinearity converges slowly (contraction ~0.5) but surely
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 SIMULTANEOUS = 1e-6  # step fraction within which contact events count as simultaneous

@@ -68,19 +68,18 @@ def initial_leg_shapes(config: SceneConfig, mesh: HermiteMesh) -> np.ndarray:
     """Straight legs (N, 4n) from base position and angle (Eq. 4.1 or its generalisation)."""
     legs = config.robot.legs
     kind = config.robot.initial_state
+    # bases along +Y, L_alpha apart, centred on the origin (Fig. 3.2)
+    bases = np.column_stack([np.zeros(legs), config.springs.alpha_length * (np.arange(legs) - (legs - 1) / 2)])
     if config.leg.base == "clamped":
         angles = np.full(legs, config.leg.clamp_angle)
-        bases = np.column_stack([np.zeros(legs), config.springs.alpha_length * (np.arange(legs) - (legs - 1) / 2)])
+    elif kind == "thesis":
+        if legs != 9:
+            raise ConfigError(f"robot.initial_state: 'thesis' (Eq. 4.1) needs robot.legs = 9, got {legs}; use 'metachronal'")
+        angles = np.array(THESIS_ANGLES_DEG)
+    elif kind == "metachronal":
+        angles = metachronal_angles(legs, config.robot.start_angle, config.robot.phase_lag)
     else:
-        if kind == "thesis":
-            if legs != 9:
-                raise ConfigError(f"robot.initial_state: 'thesis' (Eq. 4.1) needs robot.legs = 9, got {legs}; use 'metachronal'")
-            angles = np.array(THESIS_ANGLES_DEG)
-        elif kind == "metachronal":
-            angles = metachronal_angles(legs, config.robot.start_angle, config.robot.phase_lag)
-        else:
-            angles = np.full(legs, config.robot.start_angle)
-        bases = np.column_stack([np.zeros(legs), config.springs.alpha_length * (np.arange(legs) - (legs - 1) / 2)])
+        angles = np.full(legs, config.robot.start_angle)
     q = np.empty((legs, mesh.dofs))
     for k in range(legs):
         t = np.array([np.cos(np.radians(angles[k])), np.sin(np.radians(angles[k]))])
@@ -193,8 +192,8 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
     body_mode = BODY_MODES[config.body.mode]
     if clamped and body_mode != BODY_NONE:
         raise ConfigError("body.mode: a clamped leg base (leg.base = clamped) has no basal springs; expected 'none'")
-    if not clamped and legs < 1:
-        raise ConfigError(f"robot.legs: expected >= 1, got {legs}")
+    if config.controller.mode == "p_law" and clamped:
+        raise ConfigError("controller.mode: the P-law acts on a free leg base; expected 'none' for a clamped base")
 
     q_legs = initial_leg_shapes(config, mesh)
     if config.initial.perturbation:
@@ -275,8 +274,6 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         interface=interface,
         interior=interior,
     )
-    if config.controller.mode == "p_law" and clamped:
-        raise ConfigError("controller.mode: the P-law acts on a free leg base; expected 'none' for a clamped base")
     density = config.shear.density if config.shear.enabled else 0.0
     inputs = Inputs(
         base_moment=np.zeros(legs),
