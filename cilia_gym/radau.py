@@ -265,6 +265,12 @@ def radau_integrate(
     # that size is relaxed slowly instead of retried at once.
     newton_cap = np.inf
     while t < t_end:
+        if t_end - t <= 100.0 * (np.nextafter(t_end, np.inf) - t_end):
+            # a remainder at round-off level (e.g. after an event-truncated step): finish it
+            # with an explicit update instead of an implicit step of ~1e-14 s
+            y = y + (t_end - t) * f
+            t = t_end
+            break
         if stats[STAT_STEPS] >= max_steps:
             return MAX_STEPS, t, y, h_abs, out, filled
         min_step = 10.0 * (np.nextafter(t, np.inf) - t)
@@ -284,7 +290,11 @@ def radau_integrate(
         while True:
             if h_abs < min_step:
                 return STEP_UNDERFLOW, t, y, h_abs, out, filled
-            t_new = min(t + h_abs, t_end)
+            t_new = t + h_abs
+            # never leave a sliver of the interval for a last step: a step of ~1e-14 s makes
+            # the Newton matrix (~1/h^2) round-off dominated and the iteration "diverge"
+            if t_new > t_end or t_end - t_new < 1e-6 * h_abs:
+                t_new = t_end
             h = t_new - t
             h_abs = h
             z0 = np.zeros((3, n))
@@ -444,6 +454,9 @@ def radau_integrate(
             error_norm_old = -1.0
         else:
             have_dense = True
+    while filled < t_out.shape[0]:  # only times at the end of the interval remain
+        out[filled] = y
+        filled += 1
     return OK, t, y, h_abs, out, filled
 
 
