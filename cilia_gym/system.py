@@ -429,9 +429,7 @@ def newton_blocks(model, inputs, y, contact_mode):
     ``stiffness = dF/dq - d(M a)/dq`` so that the ODE Jacobian is
     [[0, I], [M^-1 stiffness, M^-1 dF/dv]].
     """
-    m = leg_dofs(model)
     f0 = model.first_dof
-    free = m - f0
     (leg_force, leg_gradients, leg_mass, leg_dq, leg_dv, _, interface_mass, interface_dq, interface_dv, _, _) = (
         evaluate(model, inputs, y, True, contact_mode)
     )
