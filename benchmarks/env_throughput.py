@@ -13,7 +13,6 @@ import statistics
 import time
 
 import gymnasium as gym
-import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
