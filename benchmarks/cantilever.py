@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.common import (
+    apply_defaults,
     REFERENCE, RESULTS, ROOT, command_line, first_call_times, fmt, header, log, machine_info, markdown_table,
     median_time, run_with_timeout, RunFailed, RunTimeout, solver_stats, write_csv,
 )
@@ -286,12 +287,7 @@ def parse_args(argv=None):
     p.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     p.add_argument("--parts", default="a,b,first", help="comma-separated subset of a, b, first")
     args = p.parse_args(argv)
-    for key, value in (QUICK if args.quick else FULL).items():
-        if getattr(args, key, None) is None:
-            setattr(args, key, value)
-    if args.repeats < 3:
-        p.error("--repeats: at least 3 runs are needed for a median")
-    return args
+    return apply_defaults(p, args, QUICK, FULL)
 
 
 def main(argv=None) -> None:

@@ -297,3 +297,13 @@ def solver_stats(result) -> dict:
 
 def log(message: str) -> None:
     print(message, flush=True)
+
+
+def apply_defaults(parser, args, quick: dict, full: dict):
+    """Fill unset options from the quick or full preset and check --repeats."""
+    for key, value in (quick if args.quick else full).items():
+        if getattr(args, key, None) is None:
+            setattr(args, key, value)
+    if args.repeats < 3:
+        parser.error("--repeats: at least 3 runs are needed for a median")
+    return args

@@ -29,6 +29,7 @@ from numba import njit
 from cilia_gym.system import rhs
 
 from benchmarks.common import (
+    apply_defaults,
     RESULTS, command_line, first_call_times, fmt, header, log, machine_info, markdown_table, median_time,
     solver_stats, write_csv,
 )
@@ -335,12 +336,7 @@ def parse_args(argv=None):
     args.atol = 1e-2 if args.atol is None else args.atol
     if single and args.pairs is None:
         args.pairs = [(args.rtol, args.atol)]
-    for key, value in (QUICK if args.quick else FULL).items():
-        if getattr(args, key, None) is None:
-            setattr(args, key, value)
-    if args.repeats < 3:
-        p.error("--repeats: at least 3 runs are needed for a median")
-    return args
+    return apply_defaults(p, args, QUICK, FULL)
 
 
 def main(argv=None) -> None:
