@@ -101,7 +101,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
         modes of the discretisation (~2,000 rad/s, almost undamped); without the P-law's
         damping, resolving them costs ~200-400 integrator steps per control step. With
         T = 1 (default for "moment" and "shear"; off for "rate") Radau's L-stability damps
-        them instead, ~25x cheaper. Trajectory accuracy under such forcing is not yet
+        them instead: 1,076 instead of 13,523 integrator steps for 2 s of random moments
+        (benchmarks/random_moments.py). Trajectory accuracy under such forcing is not yet
         quantified (the randomly forced robot is sensitive to perturbations: runs at
         different tolerances separate within 2 s); see README.
     render_mode: None, "rgb_array" or "human".
