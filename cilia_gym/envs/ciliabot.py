@@ -98,7 +98,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
     work_samples: dense-output samples per control step for the work estimate.
     velocity_error_time: scales the integrator's velocity error estimate by h / T (T in
         s; 0 = off). Step changes of base moments or shear excite the highest bending
-        modes of the discretisation (~2,000 rad/s, almost undamped); without the P-law's
+        modes of the discretisation (thousands of rad/s, almost undamped); without the P-law's
         damping, resolving them costs ~200-400 integrator steps per control step. With
         T = 1 (default for "moment" and "shear"; off for "rate") Radau's L-stability damps
         them instead: 1,076 instead of 13,523 integrator steps for 2 s of random moments
