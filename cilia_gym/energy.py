@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .scene import Scene
+from .scene import Scene, attachment_points
 from .system import BODY_FREE, contact_gaps
 
 
@@ -55,16 +55,6 @@ def mechanical_energy(scene: Scene, y: np.ndarray) -> float:
         gaps = contact_gaps(model, np.ascontiguousarray(y))
         energy += 0.5 * model.contact_epsilon * np.sum(np.maximum(gaps, 0.0) ** 2)
     return float(energy)
-
-
-def attachment_points(scene: Scene, body_q: np.ndarray) -> np.ndarray:
-    """(N+2, 2) spring attachment points B_1..B_{N+2} (Eq. 3.3)."""
-    model = scene.model
-    if model.body_mode != BODY_FREE:
-        return np.asarray(model.fixed_attachments)
-    c, s = np.cos(body_q[2]), np.sin(body_q[2])
-    rotation = np.array([[c, -s], [s, c]])
-    return body_q[:2] + model.attachment_offsets @ rotation.T
 
 
 def spring_energy(scene: Scene, q_legs: np.ndarray, body_q: np.ndarray) -> float:

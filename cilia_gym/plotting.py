@@ -27,6 +27,7 @@ from matplotlib.animation import PillowWriter  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon  # noqa: E402
 
+from .scene import attachment_points, body_to_world  # noqa: E402
 from .simulate import neighbour_phase_lags  # noqa: E402
 
 DPI = 110
@@ -82,19 +83,7 @@ def body_outline(scene, body_q) -> np.ndarray:
             (inner, half), (inner, -half), (bottom, -half), (bottom, -half - th),
         ]
     )
-    return _to_world(body_q, local)
-
-
-def _to_world(body_q, offsets) -> np.ndarray:
-    """r = r_C + R(theta) r0 (Eq. 3.3), as in ``physics.body.body_point``."""
-    c, s = np.cos(body_q[2]), np.sin(body_q[2])
-    rot = np.array([[c, -s], [s, c]])
-    return np.asarray(body_q[:2]) + np.asarray(offsets) @ rot.T
-
-
-def attachment_points(scene, body_q) -> np.ndarray:
-    """(N+2, 2) world (X, Y) of the spring attachment points B_1..B_{N+2}."""
-    return _to_world(body_q, scene.body.attachment_offsets)
+    return body_to_world(body_q, local)
 
 
 def spring_segments(scene, q_legs, body_q) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -157,6 +157,20 @@ class Scene:
         return Scene(self.config, self.mesh, self.model, self.inputs._replace(**changes), self.y0, self.body)
 
 
+def body_to_world(body_q: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """r = r_C + R(theta) r0 (Eq. 3.3) for body-frame offsets r0 (..., 2)."""
+    c, s = np.cos(body_q[2]), np.sin(body_q[2])
+    rotation = np.array([[c, -s], [s, c]])
+    return np.asarray(body_q[:2]) + np.asarray(offsets) @ rotation.T
+
+
+def attachment_points(scene: "Scene", body_q: np.ndarray) -> np.ndarray:
+    """(N+2, 2) spring attachment points B_1..B_{N+2} (Eqs. 3.3-3.4); fixed for a clamped body."""
+    if scene.model.body_mode != BODY_FREE:
+        return np.asarray(scene.model.fixed_attachments)
+    return body_to_world(body_q, scene.model.attachment_offsets)
+
+
 def tip_positions(q_legs: np.ndarray) -> np.ndarray:
     """(..., N, 2) leg tips r(l) = (X(l), Y(l)) from leg unknowns (..., N, 4n)."""
     return np.stack([q_legs[..., -4], q_legs[..., -2]], axis=-1)
