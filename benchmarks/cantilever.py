@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.common import (
-    apply_defaults,
-    REFERENCE, RESULTS, ROOT, command_line, first_call_times, fmt, header, log, machine_info, markdown_table,
+    announce_machine, apply_defaults,
+    REFERENCE, RESULTS, ROOT, command_line, first_call_times, fmt, header, log, markdown_table,
     median_time, run_with_timeout, RunFailed, RunTimeout, solver_stats, write_csv,
 )
 
@@ -293,8 +293,7 @@ def parse_args(argv=None):
 def main(argv=None) -> None:
     args = parse_args(argv)
     parts = set(args.parts.split(","))
-    info = machine_info()
-    log("\n".join(f"{k}: {v}" for k, v in info.items()))
+    info = announce_machine()
     rows_first = first_calls(args) if "first" in parts else []
     rows_a = part_a(args) if "a" in parts else []
     rows_b, ref_rtol, ref_note = part_b(args) if "b" in parts else ([], None, "")

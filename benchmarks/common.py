@@ -307,3 +307,10 @@ def apply_defaults(parser, args, quick: dict, full: dict):
     if args.repeats < 3:
         parser.error("--repeats: at least 3 runs are needed for a median")
     return args
+
+
+def announce_machine() -> dict[str, str]:
+    """Machine facts, logged once at the start of a benchmark and kept for its report."""
+    info = machine_info()
+    log("\n".join(f"{k}: {v}" for k, v in info.items()))
+    return info

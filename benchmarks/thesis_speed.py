@@ -29,8 +29,8 @@ from numba import njit
 from cilia_gym.system import rhs
 
 from benchmarks.common import (
-    apply_defaults,
-    RESULTS, command_line, first_call_times, fmt, header, log, machine_info, markdown_table, median_time,
+    announce_machine, apply_defaults,
+    RESULTS, command_line, first_call_times, fmt, header, log, markdown_table, median_time,
     solver_stats, write_csv,
 )
 
@@ -342,8 +342,7 @@ def parse_args(argv=None):
 def main(argv=None) -> None:
     args = parse_args(argv)
     parts = set(args.parts.split(","))
-    info = machine_info()
-    log("\n".join(f"{k}: {v}" for k, v in info.items()))
+    info = announce_machine()
     rows_first = first_calls(args) if "first" in parts else []
     rows_a, note_a = part_a(args) if "a" in parts else ([], "")
     rows_b = part_b(args) if "b" in parts else []
