@@ -265,6 +265,8 @@ class SolverConfig(_Section):
     t_final: float = _param(50.0, "s", "t_f", "Integration time", POSITIVE)
     dt_out: float = _param(0.05, "s", "—", "Output sampling interval (<= t_final)", POSITIVE)
     max_steps: int = _param(1_000_000, "—", "—", "Maximum number of integrator steps", minimum=1)
+    contact_tolerance: float = _param(1e-5, "m", "—", "Hysteresis of contact switching: a held contact "
+                                      "set switches once a gap is this far on the other side", POSITIVE)
 
     def _validate(self) -> None:
         if self.dt_out > self.t_final:

@@ -18,17 +18,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import numpy as np
+from matplotlib.animation import PillowWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Polygon
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.animation import PillowWriter  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Patch, Polygon  # noqa: E402
-
-from .scene import attachment_points, body_to_world  # noqa: E402
-from .simulate import neighbour_phase_lags  # noqa: E402
+from .scene import attachment_points, body_to_world
+from .simulate import neighbour_phase_lags
 
 DPI = 110
 GIF_DPI = 80
@@ -41,14 +39,23 @@ TERRAIN_COLOUR = "0.2"
 ENVELOPE_COLOUR = "0.25"
 
 
+def subplots(nrows: int = 1, ncols: int = 1, figsize=(8.0, 6.0), dpi: float = 100.0, **kwargs):
+    """An off-screen figure (Agg canvas) and its axes, like ``plt.subplots``. Figures are
+    made without pyplot so that importing cilia_gym never changes the user's backend and
+    files can be written on machines without a display."""
+    figure = Figure(figsize=figsize, dpi=dpi)
+    FigureCanvasAgg(figure)
+    return figure, figure.subplots(nrows, ncols, **kwargs)
+
+
 # ----------------------------------------------------------------------------- geometry
 def leg_colours(legs: int) -> list:
     """One fixed colour per leg, shared by every figure (tab10 without its pink, which is
     kept for the springs; a continuous colormap beyond nine legs)."""
-    palette = [plt.get_cmap("tab10")(i) for i in (0, 1, 2, 3, 4, 5, 7, 8, 9)]
+    palette = [matplotlib.colormaps.get_cmap("tab10")(i) for i in (0, 1, 2, 3, 4, 5, 7, 8, 9)]
     if legs <= len(palette):
         return palette[:legs]
-    cmap = plt.get_cmap("turbo")
+    cmap = matplotlib.colormaps.get_cmap("turbo")
     return [cmap(0.05 + 0.9 * i / (legs - 1)) for i in range(legs)]
 
 
@@ -235,7 +242,7 @@ def _fig_snapshots(data: _Data, path: Path) -> Path:
     nrows = int(np.ceil(len(idx) / ncols))
     panel_w = 7.0 if ncols == 2 else 10.0
     panel_h = max(1.4, panel_w * (xlims[1] - xlims[0]) / view_width) + 0.6
-    fig, axes = plt.subplots(nrows, ncols, figsize=(panel_w * ncols, panel_h * nrows + 0.8), squeeze=False)
+    fig, axes = subplots(nrows, ncols, figsize=(panel_w * ncols, panel_h * nrows + 0.8), squeeze=False)
     for ax in axes.flat[len(idx):]:
         ax.set_visible(False)
     for ax, k in zip(axes.flat, idx):
@@ -262,10 +269,10 @@ def _fig_leg_shapes(data: _Data, idx, path: Path) -> Path:
     ylim = (float(pts[:, 1].min()) - pad, float(pts[:, 1].max()) + pad)
     top, bottom = float(pts[:, 0].min()) - pad, float(pts[:, 0].max()) + pad
     true_h = 7.0 * (bottom - top) / (ylim[1] - ylim[0])
-    fig, (ax1, ax2) = plt.subplots(
+    fig, (ax1, ax2) = subplots(
         2, 1, figsize=(8.0, max(1.5, true_h) + 4.0), gridspec_kw={"height_ratios": [max(1.5, true_h), 3.2]}
     )
-    cmap = plt.get_cmap("viridis")
+    cmap = matplotlib.colormaps.get_cmap("viridis")
     base = data.shapes[0, :, 0]
     for ax in (ax1, ax2):
         for j, k in enumerate(idx):
@@ -290,7 +297,7 @@ def _fig_leg_shapes(data: _Data, idx, path: Path) -> Path:
 
 
 def _fig_body(data: _Data, path: Path) -> Path:
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    fig, (ax1, ax2) = subplots(2, 1, figsize=(8, 6), sharex=True)
     ax1.plot(data.t, data.body[:, 0], color="C0")
     ax1.set_ylabel("X_body (m)")
     ax1.set_title("Centre of mass of the robot's body")
@@ -313,7 +320,7 @@ def _leg_plot(ax, t, values, data: _Data, legend: bool = True) -> None:
 
 def _fig_basal(data: _Data, path: Path) -> Path:
     lags = data.legs > 1
-    fig, axes = plt.subplots(2 if lags else 1, 1, figsize=(9, 7 if lags else 4), sharex=True, squeeze=False)
+    fig, axes = subplots(2 if lags else 1, 1, figsize=(9, 7 if lags else 4), sharex=True, squeeze=False)
     ax = axes[0, 0]
     _leg_plot(ax, data.t, np.degrees(data.psi0), data)
     ax.set_ylabel("Basal angle ψ_i(0, t) (deg)")
@@ -338,7 +345,7 @@ def _fig_basal(data: _Data, path: Path) -> Path:
 
 
 def _fig_tips(data: _Data, path: Path) -> Path:
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    fig, (ax1, ax2) = subplots(2, 1, figsize=(9, 7), sharex=True)
     _leg_plot(ax1, data.t, data.tip[:, :, 0], data)
     if data.terrain is not None:
         ax1.axhline(data.terrain, color=TERRAIN_COLOUR, ls=":", lw=1.2, label="Terrain")
@@ -354,7 +361,7 @@ def _fig_tips(data: _Data, path: Path) -> Path:
 
 def _fig_inextensibility(data: _Data, path: Path) -> Path:
     """Signed V_i(t) on a linear axis and |V_i(t)| on a log axis against the thesis' 1e-7."""
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    fig, (ax1, ax2) = subplots(2, 1, figsize=(9, 7), sharex=True)
     vmax = float(np.max(np.abs(data.V)))
     _leg_plot(ax1, data.t, data.V, data)
     ax1.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
@@ -389,7 +396,7 @@ def _animation(data: _Data, path: Path) -> Path:
         half = max(0.5 * (xlims[1] - xlims[0]), 0.15 * width)
         xlims = (centre - half, centre + half)
     height_in = float(np.clip(8.0 * (xlims[1] - xlims[0]) / width + 1.0, 2.5, 5.0))
-    fig, ax = plt.subplots(figsize=(8.0, height_in))
+    fig, ax = subplots(figsize=(8.0, height_in))
     artists = draw_frame(ax, data, frames[0], leg_width=1.6)
     title = ax.set_title("", fontsize=9)
 
@@ -406,13 +413,11 @@ def _animation(data: _Data, path: Path) -> Path:
         for k in frames:
             update(k)
             writer.grab_frame()
-    plt.close(fig)
     return path
 
 
 def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=DPI, bbox_inches="tight")
-    plt.close(fig)
     return path
 
 
@@ -436,14 +441,17 @@ def make_figures(result, out_dir) -> list[Path]:
 
 def render_frame(scene, y, figure=None, show: bool = False):
     """One frame of the robot at state ``y`` as an (H, W, 3) uint8 array (for the env's
-    ``render``). Reuses ``figure`` (returned) between calls; ``show`` also draws it on screen."""
+    ``render``). Reuses ``figure`` (returned) between calls. ``show`` draws it in a pyplot
+    window (the user's interactive backend), for ``render_mode="human"``."""
     from .radau import SolverStats
     from .simulate import SimulationResult
 
     result = SimulationResult(scene, np.array([0.0]), np.asarray(y)[None, :], SolverStats(), 0.0, "radau", 0.0, 0.0)
     data = _Data(result)
+    if show:
+        import matplotlib.pyplot as plt
     if figure is None:
-        figure, ax = plt.subplots(figsize=(8.0, 3.0), dpi=80)
+        figure, ax = (plt.subplots if show else subplots)(figsize=(8.0, 3.0), dpi=80)
         figure.render_state = {"ax": ax, "artists": draw_frame(ax, data, 0, leg_width=1.6)}
     state = figure.render_state
     draw_frame(state["ax"], data, 0, state["artists"])

@@ -484,6 +484,14 @@ class RadauSolver:
     Each call integrates with the inputs held constant (zero-order hold) and restarts the
     step history, because the right-hand side jumps when the inputs change; the last step
     size is kept.
+
+    ``event_tolerance`` [m] is the hysteresis of contact switching. A tip resting on the
+    terrain oscillates about zero depth by tiny amounts (the penalty contact has no normal
+    damping); with a hysteresis of 1e-8 m every such crossing was an event, and a robot
+    with passive legs spent ~90 % of its steps on them. At the default 1e-5 m the force
+    held across a switch is at most epsilon * 1e-5 (0.01 N for the thesis' epsilon = 1e3,
+    0.1 % of a leg's weight); the 50 s thesis run changes by < 1e-5 of the distance
+    (README, benchmarks/contact_tolerance.py).
     """
 
     model: object
@@ -495,7 +503,7 @@ class RadauSolver:
     max_step: float = np.inf
     max_steps: int = 1_000_000
     h_abs: float = 0.0
-    event_tolerance: float = 1e-8
+    event_tolerance: float = 1e-5
     velocity_error_time: float = 0.0
     stats: SolverStats = field(default_factory=SolverStats)
 

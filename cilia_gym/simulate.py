@@ -155,7 +155,8 @@ def simulate(
             pass
         compile_s = time.perf_counter() - start
         integrator = RadauSolver(
-            scene.model, scene.inputs, 0.0, scene.y0, rtol=solver.rtol, atol=solver.atol, max_steps=solver.max_steps
+            scene.model, scene.inputs, 0.0, scene.y0, rtol=solver.rtol, atol=solver.atol, max_steps=solver.max_steps,
+            event_tolerance=solver.contact_tolerance,
         )
         if progress and solver.t_final > 2.0:
             from tqdm import tqdm

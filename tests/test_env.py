@@ -1,5 +1,9 @@
 """CiliaBot-v0 and its variants: API conformance, determinism, errors, reference policy."""
 
+import subprocess
+import sys
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -17,8 +21,10 @@ def test_variant_steps_and_checkers_pass(env_id):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
     env = gym.make(env_id)
-    check_env(env.unwrapped, skip_render_check=True)
-    sb3_check_env(env.unwrapped, warn=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checkers must pass without warnings
+        check_env(env.unwrapped, skip_render_check=True)
+        sb3_check_env(env.unwrapped, warn=True)
     obs, info = env.reset(seed=1)
     assert env.observation_space.contains(obs) and info
     for _ in range(3):
@@ -116,3 +122,77 @@ def test_rgb_render_returns_a_frame():
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3 and frame.shape[0] > 100
     assert frame.std() > 0
     env.close()
+
+
+def test_human_render_draws_and_returns_none():
+    env = gym.make("CiliaBot-v0", render_mode="human")
+    env.reset(seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # Agg (no display here) "cannot be shown"
+        assert env.render() is None
+    figure = env.unwrapped._figure
+    assert figure is not None and len(figure.axes[0].lines) > 0
+    env.close()
+    assert env.unwrapped._figure is None
+
+
+def test_record_video_writes_an_mp4(tmp_path):
+    from gymnasium.wrappers import RecordVideo
+
+    env = gym.make("CiliaBot-v0", render_mode="rgb_array", episode_seconds=0.25)
+    env = RecordVideo(env, str(tmp_path / "videos"), episode_trigger=lambda episode: True, disable_logger=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(np.zeros(9, dtype=np.float32))
+        done = terminated or truncated
+    env.close()
+    videos = list((tmp_path / "videos").glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
+def test_async_vector_env_matches_single_envs():
+    actions = np.random.default_rng(3).uniform(-1, 1, size=(3, 2, 1)).astype(np.float32)
+    vec = gym.make_vec("CiliaBotReduced-v0", num_envs=2, vectorization_mode="async", actuated_legs=1)
+    obs, _ = vec.reset(seed=[5, 6])
+    vec_obs = [obs]
+    for action in actions:
+        obs, reward, *_ = vec.step(action)
+        assert np.all(np.isfinite(reward))
+        vec_obs.append(obs)
+    vec.close()
+    for index, seed in enumerate((5, 6)):
+        env = gym.make("CiliaBotReduced-v0", actuated_legs=1)
+        single = [env.reset(seed=seed)[0]] + [env.step(action[index])[0] for action in actions]
+        np.testing.assert_array_equal(np.array(single), np.array(vec_obs)[:, index])  # bit-identical across processes
+
+
+def test_sb3_subproc_vec_env_steps():
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    # SubprocVecEnv starts its workers by forkserver: the "cilia_gym:" prefix imports the
+    # package (and so registers the ids) in each worker
+    vec = make_vec_env("cilia_gym:CiliaBotRate-v0", n_envs=2, seed=0, vec_env_cls=SubprocVecEnv)
+    obs = vec.reset()
+    assert obs.shape == (2, vec.observation_space.shape[0])
+    for _ in range(2):
+        obs, rewards, dones, infos = vec.step(np.full((2, 9), -0.5, dtype=np.float32))
+        assert np.all(np.isfinite(obs)) and np.all(np.isfinite(rewards)) and "distance_travelled" in infos[0]
+    vec.close()
+
+
+def test_a_new_process_loads_the_integrator_from_the_numba_cache():
+    gym.make("CiliaBot-v0").reset(seed=0)  # makes sure this session's kernels are cached
+    env = gym.make("CiliaBot-v0")
+    env.reset(seed=0)
+    env.step(np.zeros(9, dtype=np.float32))
+    script = (
+        "import gymnasium as gym, numpy as np, cilia_gym\n"
+        "from cilia_gym.radau import radau_integrate\n"
+        "env = gym.make('CiliaBot-v0'); env.reset(seed=0); env.step(np.zeros(9, dtype=np.float32))\n"
+        "print(sum(radau_integrate.stats.cache_misses.values()), sum(radau_integrate.stats.cache_hits.values()))\n"
+    )
+    output = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
+    misses, hits = map(int, output.split())
+    assert misses == 0 and hits >= 1

@@ -277,6 +277,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
             t0 = 0.0
             step_size = 0.0
         self._solver = RadauSolver(self.scene.model, self._base_inputs, t0, y0, rtol=self.rtol, atol=self.atol,
+                                   event_tolerance=self.scene.config.solver.contact_tolerance,
                                    velocity_error_time=self.velocity_error_time, h_abs=step_size)
         self._start_y = self.scene.legs_state(y0)[2][1]
         self._work = 0.0
@@ -361,20 +362,23 @@ class CiliaBotEnv(gym.Env, EzPickle):
         return {"state": self._solver.y.copy(), "time": float(self._solver.t), "step_size": float(self._solver.h_abs)}
 
     def render(self):
+        """``"rgb_array"``: the current frame as an (H, W, 3) uint8 array; ``"human"``: draw
+        it in a matplotlib window (interactive backend) and return None."""
         if self.render_mode is None:
             gym.logger.warn("render() called without render_mode")
             return None
         from ..plotting import render_frame
 
-        frame, self._figure = render_frame(self.scene, self._solver.y, self._figure, show=self.render_mode == "human")
-        return frame
+        human = self.render_mode == "human"
+        frame, self._figure = render_frame(self.scene, self._solver.y, self._figure, show=human)
+        return None if human else frame
 
     def close(self):
-        if self._figure is not None:
+        if self._figure is not None and self.render_mode == "human":
             import matplotlib.pyplot as plt
 
             plt.close(self._figure)
-            self._figure = None
+        self._figure = None
 
 
 def _actuated_indices(actuated_legs, legs: int) -> np.ndarray:
