@@ -1,0 +1,219 @@
+"""Evaluate a policy on a CiliaBot env: gait metrics per episode and their summary.
+
+    python -m agents.evaluate --policy {thesis,zero,random,PATH/model.zip} [--env CiliaBot-v0]
+        [--env-kwargs '{"episode_seconds": 5}'] --episodes K --seed S [--out DIR] [--video]
+
+Episode i is reset with seed S + i. A model is loaded with ``PPO.load``, with the
+VecNormalize statistics saved beside it (observations normalised, as in training) and, by
+default, the env id and kwargs of its ``env.json``; ``--env-kwargs`` overrides single kwargs.
+DIR gets ``episodes.csv`` (one row per episode), ``summary.json`` and, with ``--video``,
+``episode0.gif``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from cilia_gym.config import SceneConfig
+from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
+
+from .metrics import episode_metrics
+from .train import make_env, read_env_spec, vecnormalize_path
+
+NAMED_POLICIES = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": RandomPolicy}
+DEFAULT_ENV_ID = "CiliaBot-v0"
+METRICS = ("forward_speed", "distance", "actuation_work", "cost_of_transport", "mean_lag_deg",
+           "lag_spread_deg", "metachronal_order", "episode_seconds", "episode_return")
+
+
+class Predictor(Protocol):
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+class NormalizedModelPolicy:
+    """A trained model that sees observations normalised by its training VecNormalize."""
+
+    def __init__(self, model: PPO, normalizer: VecNormalize | None):
+        self.model, self.normalizer = model, normalizer
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        if self.normalizer is not None:
+            observation = self.normalizer.normalize_obs(observation)
+        return self.model.predict(observation, state, episode_start, deterministic)
+
+
+def robot_weight(config: SceneConfig) -> float:
+    """Total weight (body mass + N legs of density * length) * g of a SceneConfig [N]."""
+    mass = config.body.mass + config.robot.legs * config.leg.density * config.leg.length
+    return float(mass * config.gravity.g)
+
+
+def resolve_env(policy: str, env_id: str | None, env_kwargs: dict[str, Any] | None) -> tuple[str, dict[str, Any]]:
+    """Env id and kwargs to evaluate on: for a model, its training env (``env.json``) unless
+    ``env_id`` names another env, updated with ``env_kwargs``; for a named policy, ``env_id``
+    (default CiliaBot-v0) with ``env_kwargs``."""
+    trained_on = None if policy in NAMED_POLICIES else read_env_spec(_model_path(policy))
+    if trained_on is not None and env_id in (None, trained_on[0]):
+        return trained_on[0], {**trained_on[1], **(env_kwargs or {})}
+    return env_id or DEFAULT_ENV_ID, dict(env_kwargs or {})
+
+
+def _model_path(policy: str) -> Path:
+    path = Path(policy)
+    if not path.is_file():
+        raise FileNotFoundError(f"policy: {policy!r} is neither one of {', '.join(NAMED_POLICIES)} "
+                                "nor an existing model file")
+    return path
+
+
+def load_policy(policy: str, env: gym.Env, env_id: str, env_kwargs: dict[str, Any], seed: int) -> Predictor:
+    """A named reference policy for ``env``, or the PPO model at path ``policy``."""
+    if policy in NAMED_POLICIES:
+        return RandomPolicy(env, seed=seed) if policy == "random" else NAMED_POLICIES[policy](env)
+    path = _model_path(policy)
+    model = PPO.load(path, device="cpu")
+    statistics = vecnormalize_path(path)
+    normalizer = None
+    if statistics.is_file():
+        normalizer = VecNormalize.load(str(statistics), DummyVecEnv([lambda: make_env(env_id, **env_kwargs)]))
+        normalizer.training, normalizer.norm_reward = False, False
+    return NormalizedModelPolicy(model, normalizer)
+
+
+def run_episode(env: gym.Env, policy: Predictor, seed: int, weight: float,
+                frames: list[np.ndarray] | None = None) -> dict[str, Any]:
+    """One deterministic episode from ``reset(seed=seed)``; appends rendered frames to ``frames``."""
+    observation, info = env.reset(seed=seed)
+    times, y_positions, step_work, lags = [info["time"]], [info["y_position"]], [], []
+    episode_return, terminated, truncated = 0.0, False, False
+    if frames is not None:
+        frames.append(env.render())
+    while not (terminated or truncated):
+        action, _ = policy.predict(observation, deterministic=True)
+        observation, reward, terminated, truncated, info = env.step(action)
+        episode_return += reward
+        times.append(info["time"])
+        y_positions.append(info["y_position"])
+        step_work.append(info["actuation_work"])
+        lags.append(info["phase_lags_deg"])
+        if frames is not None:
+            frames.append(env.render())
+    reason = info.get("termination_reason", "time limit")  # the TimeLimit wrapper adds no reason
+    metrics = episode_metrics(times, y_positions, step_work, lags, weight, ended_early=reason != "time limit")
+    return {"seed": seed, **metrics, "episode_return": episode_return, "termination_reason": reason}
+
+
+def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mean and (population) std over episodes of each metric, and the fraction ended early."""
+    summary: dict[str, Any] = {"episodes": len(rows)}
+    for name in METRICS:
+        values = np.array([row[name] for row in rows], dtype=float)
+        with np.errstate(invalid="ignore"):  # an infinite cost of transport has a nan std
+            summary[name] = {"mean": float(np.mean(values)), "std": float(np.std(values))}
+    summary["fraction_ended_early"] = float(np.mean([row["ended_early"] for row in rows]))
+    return summary
+
+
+def write_gif(frames: list[np.ndarray], path: Path, fps: float) -> None:
+    from PIL import Image
+
+    images = [Image.fromarray(frame) for frame in frames]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
+
+
+def evaluate_policy_metrics(
+    env_id: str | None,
+    env_kwargs: dict[str, Any] | None,
+    policy: str,
+    episodes: int,
+    seed: int,
+    video: str | Path | None = None,
+) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Run ``episodes`` episodes (seeds seed, seed+1, ...) of ``policy`` (a name in
+    :data:`NAMED_POLICIES` or a model path) and return (one metrics row per episode,
+    summary). ``env_id``/``env_kwargs`` as in :func:`resolve_env`; ``video``: GIF path for
+    the first episode."""
+    if episodes < 1:
+        raise ValueError(f"episodes: expected >= 1, got {episodes}")
+    env_id, env_kwargs = resolve_env(policy, env_id, env_kwargs)
+    env = make_env(env_id, **env_kwargs, **({"render_mode": "rgb_array"} if video is not None else {}))
+    try:
+        predictor = load_policy(policy, env, env_id, env_kwargs, seed)
+        weight = robot_weight(env.unwrapped.scene.config)
+        frames: list[np.ndarray] | None = [] if video is not None else None
+        rows = []
+        for episode in range(episodes):
+            rows.append(run_episode(env, predictor, seed + episode, weight, frames if episode == 0 else None))
+        if video is not None:
+            write_gif(frames, Path(video), env.unwrapped.metadata["render_fps"])
+    finally:
+        env.close()
+    summary = {"policy": policy, "env_id": env_id, "env_kwargs": env_kwargs, "seed": seed, **summarize(rows)}
+    return rows, summary
+
+
+def markdown_table(summary: dict[str, Any]) -> str:
+    lines = ["| metric | mean ± std |", "| --- | --- |"]
+    lines += [f"| {name} | {summary[name]['mean']:.4g} ± {summary[name]['std']:.2g} |" for name in METRICS]
+    lines.append(f"| fraction ended early | {summary['fraction_ended_early']:.2f} |")
+    return "\n".join(lines)
+
+
+def _finite_or_none(value: Any) -> Any:
+    """JSON has no inf/nan: write them as null."""
+    if isinstance(value, dict):
+        return {key: _finite_or_none(item) for key, item in value.items()}
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0])
+    parser.add_argument("--policy", required=True, help=f"{', '.join(NAMED_POLICIES)} or a model .zip")
+    parser.add_argument("--env", help=f"env id (default: the model's env.json, else {DEFAULT_ENV_ID})")
+    parser.add_argument("--env-kwargs", default="{}", help="JSON object of env kwargs")
+    parser.add_argument("--episodes", type=int, required=True)
+    parser.add_argument("--seed", type=int, required=True)
+    parser.add_argument("--out", help="output directory (default: runs/eval/<policy>)")
+    parser.add_argument("--video", action="store_true", help="write a GIF of the first episode")
+    args = parser.parse_args(argv)
+    try:
+        env_kwargs = json.loads(args.env_kwargs)
+    except json.JSONDecodeError as error:
+        parser.error(f"--env-kwargs: invalid JSON ({error}): {args.env_kwargs}")
+    if not isinstance(env_kwargs, dict):
+        parser.error(f"--env-kwargs: expected a JSON object, got {args.env_kwargs}")
+    if args.episodes < 1:
+        parser.error(f"--episodes: expected >= 1, got {args.episodes}")
+    if args.policy not in NAMED_POLICIES and not Path(args.policy).is_file():
+        parser.error(f"--policy: {args.policy!r} is neither one of {', '.join(NAMED_POLICIES)} "
+                     "nor an existing model file")
+    label = args.policy if args.policy in NAMED_POLICIES else Path(args.policy).parent.name
+    out = Path(args.out) if args.out else Path("runs/eval") / label
+    rows, summary = evaluate_policy_metrics(args.env, env_kwargs, args.policy, args.episodes, args.seed,
+                                            video=out / "episode0.gif" if args.video else None)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "episodes.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    (out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2))
+    print(f"{args.policy} on {summary['env_id']} {summary['env_kwargs']}, "
+          f"{args.episodes} episodes from seed {args.seed}\n")
+    print(markdown_table(summary))
+    print(f"\nsaved to {out}")
+
+
+if __name__ == "__main__":
+    main()

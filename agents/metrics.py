@@ -1,0 +1,117 @@
+"""Gait metrics of one CiliaBot episode, as pure functions of recorded arrays.
+
+Phase lags are the env's ``info["phase_lags_deg"]``: one value per neighbouring leg pair
+(N - 1 of them), the thesis' metachronal state has a uniform +90 degree lag.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+#: |distance| below which the cost of transport is reported as infinite [m].
+MIN_DISTANCE = 1e-9
+
+
+def _mean_resultant(angles_rad: np.ndarray, axis=None) -> np.ndarray:
+    """Mean of exp(i angle) over ``axis`` (complex)."""
+    return np.mean(np.exp(1j * angles_rad), axis=axis)
+
+
+def circular_mean_deg(angles_deg: ArrayLike) -> float:
+    """Circular mean of angles in degrees, in (-180, 180]: arg(mean exp(i angle)).
+
+    Unlike the arithmetic mean it is right across the wrap: 179 and -179 average to 180.
+    """
+    angles = np.radians(np.asarray(angles_deg, dtype=float))
+    return float(np.degrees(np.angle(_mean_resultant(angles))))
+
+
+def circular_spread_deg(angles_deg: ArrayLike) -> float:
+    """Circular standard deviation sqrt(-2 ln R) in degrees, R = |mean exp(i angle)|.
+
+    0 for identical angles; close to the ordinary standard deviation for a narrow spread;
+    infinite when R = 0 (angles spread evenly round the circle).
+    """
+    angles = np.radians(np.asarray(angles_deg, dtype=float))
+    resultant = float(np.abs(_mean_resultant(angles)))
+    if resultant <= 0.0:
+        return float("inf")
+    return float(np.degrees(np.sqrt(-2.0 * np.log(min(resultant, 1.0)))))
+
+
+def metachronal_order(phase_lags_rad: ArrayLike) -> float:
+    """Metachronal order parameter of lags ``(T, N-1)`` [rad], in [0, 1].
+
+    At each time t, with the N-1 neighbour lags lag_tk and their circular mean
+    mbar_t = arg(mean_k exp(i lag_tk)), the order is
+    r_t = |mean_k exp(i (lag_tk - mbar_t))|, which equals |mean_k exp(i lag_tk)| (the
+    mean resultant length across legs); the result is the time mean of r_t.
+    1 means all neighbour pairs share one lag at every instant (a uniform metachronal
+    wave; the common lag may still change in time); for independent uniformly random
+    lags it is about sqrt(pi / (4 (N-1))), 0.31 for 9 legs.
+    """
+    lags = np.asarray(phase_lags_rad, dtype=float)
+    if lags.ndim != 2 or lags.shape[0] == 0 or lags.shape[1] == 0:
+        raise ValueError(f"phase_lags_rad: expected a non-empty (T, N-1) array, got shape {lags.shape}")
+    return float(np.mean(np.abs(_mean_resultant(lags, axis=1))))
+
+
+def cost_of_transport(work: float, weight: float, distance: float) -> float:
+    """Dimensionless cost of transport work / (weight |distance|).
+
+    ``work`` [J] is the actuation work, ``weight`` [N] the robot's total weight, ``distance``
+    [m] the net displacement; ``inf`` when |distance| < :data:`MIN_DISTANCE`.
+    """
+    if not weight > 0:
+        raise ValueError(f"weight: expected > 0, got {weight}")
+    if abs(distance) < MIN_DISTANCE:
+        return float("inf")
+    return float(work / (weight * abs(distance)))
+
+
+def episode_metrics(
+    time: ArrayLike,
+    y_position: ArrayLike,
+    step_work: ArrayLike,
+    phase_lags_deg: ArrayLike,
+    weight: float,
+    ended_early: bool,
+) -> dict[str, float]:
+    """Summary metrics of one episode.
+
+    Args:
+        time: (T+1,) simulation time at reset and after each of the T steps [s].
+        y_position: (T+1,) body Y (the walking direction) at the same instants [m].
+        step_work: (T,) actuation work of each step [J].
+        phase_lags_deg: (T, N-1) neighbour phase lags after each step [deg].
+        weight: total robot weight for the cost of transport [N].
+        ended_early: whether the episode ended before its time limit.
+
+    Returns:
+        ``forward_speed`` (distance / episode length) [m/s], ``distance`` [m],
+        ``actuation_work`` [J], ``cost_of_transport`` [-], ``mean_lag_deg`` and
+        ``lag_spread_deg`` (circular mean and spread over all steps and leg pairs),
+        ``metachronal_order`` [-], ``ended_early`` (0 or 1), ``episode_seconds`` [s].
+    """
+    time, y_position = np.asarray(time, dtype=float), np.asarray(y_position, dtype=float)
+    step_work, lags = np.asarray(step_work, dtype=float), np.asarray(phase_lags_deg, dtype=float)
+    steps = len(step_work)
+    if steps == 0 or time.shape != (steps + 1,) or y_position.shape != (steps + 1,) or len(lags) != steps:
+        raise ValueError(f"episode_metrics: expected T >= 1 steps with time, y_position of length T+1 and "
+                         f"phase_lags_deg of length T; got {time.shape}, {y_position.shape}, "
+                         f"{step_work.shape}, {lags.shape}")
+    duration = float(time[-1] - time[0])
+    distance = float(y_position[-1] - y_position[0])
+    work = float(np.sum(step_work))
+    return {
+        "forward_speed": distance / duration,
+        "distance": distance,
+        "actuation_work": work,
+        "cost_of_transport": cost_of_transport(work, weight, distance),
+        "mean_lag_deg": circular_mean_deg(lags),
+        "lag_spread_deg": circular_spread_deg(lags),
+        "metachronal_order": metachronal_order(np.radians(lags)),
+        "ended_early": float(bool(ended_early)),
+        "episode_seconds": duration,
+    }

@@ -1,0 +1,338 @@
+"""Train PPO on a CiliaBot env from an rl-zoo3-format hyperparameter file.
+
+    python -m agents.train --config configs/agents/ppo_full_rate.yaml --seed 0 [--timesteps T]
+        [--out DIR] [--resume DIR/checkpoints/ppo_N_steps.zip] [--n-envs K]
+
+The YAML file follows rl-zoo3 (``hyperparams/ppo.yml``): the top-level key is the env id,
+under it ``n_envs``, ``n_timesteps``, ``normalize`` (bool, or a string/dict of VecNormalize
+kwargs), ``env_kwargs``, ``monitor_kwargs``, ``policy_kwargs`` (a string such as
+``"dict(net_arch=dict(pi=[64], vf=[64]))"``, evaluated with ``nn``/``th`` = torch.nn/torch
+in scope), ``lin_<x>`` schedules for ``learning_rate``/``clip_range``/``clip_range_vf``;
+every other key goes to ``PPO(...)``. ``python -m rl_zoo3.train --algo ppo --env <id>
+--gym-packages cilia_gym -conf <file>`` reads the same files.
+
+DIR gets ``model.zip``, ``vecnormalize.pkl``, ``env.json`` (env id and kwargs),
+``train_summary.json``, ``monitor/`` (training episodes), ``eval_monitor/``, ``eval/``
+(EvalCallback results), ``best/`` (best model and its VecNormalize stats),
+``checkpoints/`` and ``logs/`` (progress.csv, plus TensorBoard events when installed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import inspect
+import json
+import re
+import time
+from dataclasses import dataclass, field
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import torch as th
+import yaml
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.utils import LinearSchedule
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
+
+import cilia_gym  # noqa: F401  (registers the environments, also in subprocesses)
+
+ENV_SPEC_FILE = "env.json"
+RUNS_DIR = Path("runs/agents")
+#: Episode-end info entries written to the monitor CSVs unless the YAML sets monitor_kwargs.
+MONITOR_INFO_KEYWORDS = ("distance_travelled", "total_actuation_work")
+SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
+#: rl-zoo3 keys that this trainer does not implement (use rl_zoo3 itself for them).
+UNSUPPORTED_ZOO_KEYS = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callback")
+PPO_PARAMETERS = set(inspect.signature(PPO.__init__).parameters) - {"self", "env"}
+
+
+@dataclass
+class Hyperparams:
+    """One env's entry of an rl-zoo3 hyperparameter file, split the way rl-zoo3 splits it."""
+
+    source: Path
+    env_id: str
+    n_envs: int
+    n_timesteps: int
+    normalize_kwargs: dict[str, Any] | None  # None: no VecNormalize
+    env_kwargs: dict[str, Any]
+    monitor_kwargs: dict[str, Any]
+    model_kwargs: dict[str, Any]  # PPO(...) arguments, schedules and policy_kwargs built
+    raw: dict[str, Any] = field(repr=False)  # the entry as written in the file
+
+
+@dataclass
+class TrainResult:
+    """Where a run was saved, its model's final ``num_timesteps`` and this session's training time."""
+
+    out_dir: Path
+    num_timesteps: int
+    wall_clock_seconds: float
+
+
+def _evaluate_python(text: str, key: str, source: Path) -> Any:
+    """Evaluate a hyperparameter string the way rl-zoo3 does (``nn`` and ``th`` in scope)."""
+    try:
+        return eval(text, {"__builtins__": {}, "dict": dict, "list": list, "tuple": tuple, "nn": th.nn, "th": th})
+    except Exception as error:
+        raise ValueError(f"{source}: {key}: cannot evaluate {text!r}: {error}") from error
+
+
+def _schedule(value: Any, key: str, source: Path) -> Any:
+    if isinstance(value, (int, float)):
+        return value
+    if isinstance(value, str) and value.startswith("lin_"):
+        try:
+            return LinearSchedule(float(value[4:]), 0.0, 1.0)
+        except ValueError:
+            pass
+    raise ValueError(f"{source}: {key}: expected a number or 'lin_<initial value>', got {value!r} "
+                     "(YAML reads 3e-4 as a string: write !!float 3e-4 or 3.0e-4)")
+
+
+def load_hyperparams(path: str | Path, env_id: str | None = None) -> Hyperparams:
+    """Read the entry of ``env_id`` (default: the file's only entry) from a hyperparameter file."""
+    source = Path(path)
+    if not source.is_file():
+        raise FileNotFoundError(f"hyperparameter file not found: {source}")
+    document = yaml.safe_load(source.read_text())
+    if not isinstance(document, dict) or not document:
+        raise ValueError(f"{source}: expected a mapping from env ids to hyperparameters")
+    if env_id is None:
+        if len(document) != 1:
+            raise ValueError(f"{source}: holds several envs ({', '.join(document)}); choose one with --env")
+        env_id = next(iter(document))
+    if env_id not in document:
+        raise ValueError(f"{source}: no entry for env {env_id!r}; entries: {', '.join(document)}")
+    raw = dict(document[env_id] or {})
+    entry = dict(raw)
+    unsupported = [key for key in UNSUPPORTED_ZOO_KEYS if key in entry]
+    if unsupported:
+        raise ValueError(f"{source}: {', '.join(unsupported)}: not supported by agents.train (use rl_zoo3)")
+    if "n_timesteps" not in entry or "policy" not in entry:
+        raise ValueError(f"{source}: {env_id}: needs n_timesteps and policy")
+    n_envs, n_timesteps = int(entry.pop("n_envs", 1)), int(entry.pop("n_timesteps"))
+    normalize = entry.pop("normalize", False)
+    if isinstance(normalize, str):
+        normalize = _evaluate_python(normalize, "normalize", source)
+    normalize_kwargs = dict(normalize) if isinstance(normalize, dict) else ({} if normalize else None)
+    if normalize_kwargs is not None and "gamma" in entry:
+        normalize_kwargs["gamma"] = entry["gamma"]  # as rl-zoo3: return normalisation uses the PPO discount
+    env_kwargs = dict(entry.pop("env_kwargs", None) or {})
+    monitor_kwargs = entry.pop("monitor_kwargs", {"info_keywords": MONITOR_INFO_KEYWORDS})
+    if isinstance(monitor_kwargs, str):
+        monitor_kwargs = _evaluate_python(monitor_kwargs, "monitor_kwargs", source)
+    if isinstance(entry.get("policy_kwargs"), str):
+        entry["policy_kwargs"] = _evaluate_python(entry["policy_kwargs"], "policy_kwargs", source)
+    for key in SCHEDULE_KEYS:
+        if key in entry:
+            entry[key] = _schedule(entry[key], key, source)
+    unknown = sorted(set(entry) - PPO_PARAMETERS)
+    if unknown:
+        raise ValueError(f"{source}: {env_id}: unknown PPO hyperparameters: {', '.join(unknown)}")
+    entry.setdefault("device", "cpu")
+    return Hyperparams(source, env_id, n_envs, n_timesteps, normalize_kwargs, env_kwargs, dict(monitor_kwargs),
+                       entry, raw)
+
+
+def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
+    """``gym.make`` from this module, so that subprocesses import cilia_gym (registration) first."""
+    return gym.make(env_id, **env_kwargs)
+
+
+def vecnormalize_path(model_path: str | Path) -> Path:
+    """Where the VecNormalize statistics of a saved model live: beside a checkpoint
+    ``<prefix>_<n>_steps.zip`` as ``<prefix>_vecnormalize_<n>_steps.pkl`` (CheckpointCallback's
+    naming), beside any other model (``model.zip``, ``best_model.zip``) as ``vecnormalize.pkl``."""
+    model_path = Path(model_path)
+    checkpoint = re.fullmatch(r"(.+)_(\d+)_steps\.zip", model_path.name)
+    if checkpoint:
+        return model_path.with_name(f"{checkpoint[1]}_vecnormalize_{checkpoint[2]}_steps.pkl")
+    return model_path.with_name("vecnormalize.pkl")
+
+
+def read_env_spec(model_path: str | Path) -> tuple[str, dict[str, Any]] | None:
+    """(env id, env kwargs) a model was trained on, from ``env.json`` in the model's
+    directory or its parent (for ``best/`` and ``checkpoints/``); None when there is none."""
+    model_path = Path(model_path)
+    for directory in (model_path.parent, model_path.parent.parent):
+        spec_file = directory / ENV_SPEC_FILE
+        if spec_file.is_file():
+            spec = json.loads(spec_file.read_text())
+            return spec["env_id"], spec["env_kwargs"]
+    return None
+
+
+class _ProgressBar(BaseCallback):
+    """A tqdm bar over the timesteps of this run (SB3's own bar needs ``rich`` too)."""
+
+    def __init__(self, total: int):
+        super().__init__()
+        self.total = total
+
+    def _on_training_start(self) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=self.total, unit="step", desc="PPO")
+
+    def _on_step(self) -> bool:
+        self.bar.update(self.training_env.num_envs)
+        return True
+
+    def _on_training_end(self) -> None:
+        self.bar.close()
+
+
+class _SaveVecNormalize(BaseCallback):
+    """Saves the training VecNormalize statistics (as EvalCallback's callback_on_new_best)."""
+
+    def __init__(self, path: Path):
+        super().__init__()
+        self.path = path
+
+    def _on_step(self) -> bool:
+        self.model.get_vec_normalize_env().save(str(self.path))
+        return True
+
+
+def _vec_env(hp: Hyperparams, n_envs: int, seed: int, monitor_dir: Path, append: bool) -> VecEnv:
+    return make_vec_env(
+        partial(make_env, hp.env_id), n_envs=n_envs, seed=seed, env_kwargs=hp.env_kwargs,
+        monitor_dir=str(monitor_dir), monitor_kwargs={**hp.monitor_kwargs, "override_existing": not append},
+        vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv,
+    )
+
+
+def _importable(*modules: str) -> bool:
+    return all(importlib.util.find_spec(name) is not None for name in modules)
+
+
+def train(
+    config: str | Path | Hyperparams,
+    *,
+    seed: int = 0,
+    timesteps: int | None = None,
+    out: str | Path | None = None,
+    resume: str | Path | None = None,
+    n_envs: int | None = None,
+    eval_freq: int = 5000,
+    eval_episodes: int = 3,
+    checkpoint_freq: int = 10000,
+) -> TrainResult:
+    """Train (or, with ``resume``, continue training) PPO; see the module docstring.
+
+    ``timesteps`` (default: the file's ``n_timesteps``) is the run's total: a resumed run
+    trains until the model's ``num_timesteps`` reaches it, using the checkpoint's own PPO
+    hyperparameters and VecNormalize statistics. ``eval_freq`` and ``checkpoint_freq``
+    count env steps summed over the ``n_envs`` envs.
+    """
+    hp = config if isinstance(config, Hyperparams) else load_hyperparams(config)
+    n_envs = n_envs or hp.n_envs
+    total_timesteps = int(timesteps or hp.n_timesteps)
+    out_dir = Path(out) if out is not None else RUNS_DIR / f"{hp.source.stem}_seed{seed}"
+    (out_dir / "best").mkdir(parents=True, exist_ok=True)
+    (out_dir / ENV_SPEC_FILE).write_text(json.dumps({"env_id": hp.env_id, "env_kwargs": hp.env_kwargs}, indent=2))
+
+    if resume is not None:
+        if not Path(resume).is_file():
+            raise FileNotFoundError(f"resume checkpoint not found: {resume}")
+        statistics = vecnormalize_path(resume)
+        if hp.normalize_kwargs is not None and not statistics.is_file():
+            raise FileNotFoundError(f"VecNormalize statistics of {resume} not found: {statistics}")
+    train_env = _vec_env(hp, n_envs, seed, out_dir / "monitor", append=resume is not None)
+    eval_env = _vec_env(hp, 1, seed + 10_000, out_dir / "eval_monitor", append=resume is not None)
+    if hp.normalize_kwargs is not None:
+        eval_env = VecNormalize(eval_env, **{**hp.normalize_kwargs, "training": False, "norm_reward": False})
+        if resume is None:
+            train_env = VecNormalize(train_env, **hp.normalize_kwargs)
+        else:
+            train_env = VecNormalize.load(str(statistics), train_env)
+            train_env.training = True
+    if resume is None:
+        model = PPO(env=train_env, seed=seed, verbose=1, **hp.model_kwargs)
+    else:
+        model = PPO.load(resume, env=train_env, device=hp.model_kwargs["device"])
+        if model.num_timesteps >= total_timesteps:
+            train_env.close()
+            eval_env.close()
+            raise ValueError(f"checkpoint {resume} already has {model.num_timesteps} >= {total_timesteps} "
+                             "timesteps; pass a larger --timesteps")
+        model.set_random_seed(seed + model.num_timesteps)  # so the resumed run does not replay the first seeds
+    start_timesteps = model.num_timesteps
+
+    formats = ["stdout", "csv"]
+    if _importable("tensorboard"):
+        formats.append("tensorboard")
+    else:
+        print("TensorBoard: package not installed (pip install tensorboard); logging to stdout and CSV only")
+    log_dir = out_dir / ("logs" if resume is None else f"logs_resumed_at_{start_timesteps}")
+    model.set_logger(configure(str(log_dir), formats))
+
+    save_best_statistics = None
+    if hp.normalize_kwargs is not None:
+        save_best_statistics = _SaveVecNormalize(out_dir / "best" / "vecnormalize.pkl")
+    callbacks = [
+        EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_freq // n_envs, 1),
+                     deterministic=True, best_model_save_path=str(out_dir / "best"), log_path=str(out_dir / "eval"),
+                     callback_on_new_best=save_best_statistics),
+        CheckpointCallback(save_freq=max(checkpoint_freq // n_envs, 1), save_path=str(out_dir / "checkpoints"),
+                           name_prefix="ppo", save_vecnormalize=True),
+    ]
+    callbacks.append(_ProgressBar(total_timesteps - start_timesteps))
+
+    started = time.perf_counter()
+    model.learn(total_timesteps - start_timesteps, callback=callbacks, reset_num_timesteps=resume is None)
+    wall_clock = time.perf_counter() - started
+
+    model.save(out_dir / "model.zip")
+    if hp.normalize_kwargs is not None:
+        train_env.save(str(out_dir / "vecnormalize.pkl"))
+    summary = {
+        "config": str(hp.source), "env_id": hp.env_id, "env_kwargs": hp.env_kwargs, "hyperparams": hp.raw,
+        "seed": seed, "n_envs": n_envs, "resumed_from": str(resume) if resume is not None else None,
+        "start_timesteps": start_timesteps, "num_timesteps": model.num_timesteps,
+        "wall_clock_seconds": wall_clock, "tensorboard": "tensorboard" in formats,
+    }
+    (out_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
+    train_env.close()
+    eval_env.close()
+    print(f"Trained {model.num_timesteps - start_timesteps} timesteps (total {model.num_timesteps}) "
+          f"in {wall_clock:.1f} s wall clock; saved to {out_dir}")
+    return TrainResult(out_dir, model.num_timesteps, wall_clock)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0])
+    parser.add_argument("--config", required=True, help="rl-zoo3-format YAML, e.g. configs/agents/ppo_full_rate.yaml")
+    parser.add_argument("--env", help="env entry of the YAML (default: its only entry)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--timesteps", type=int, help="total timesteps (default: n_timesteps of the YAML)")
+    parser.add_argument("--out", help=f"output directory (default: {RUNS_DIR}/<config>_seed<S>)")
+    parser.add_argument("--resume", help="checkpoint .zip to continue from (its VecNormalize .pkl beside it)")
+    parser.add_argument("--n-envs", type=int, help="parallel envs (default: n_envs of the YAML)")
+    parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evaluations")
+    parser.add_argument("--eval-episodes", type=int, default=3)
+    parser.add_argument("--checkpoint-freq", type=int, default=10000, help="env steps between checkpoints")
+    args = parser.parse_args(argv)
+    try:
+        hp = load_hyperparams(args.config, args.env)
+    except (FileNotFoundError, ValueError) as error:
+        parser.error(f"--config: {error}")
+    if args.resume is not None and not Path(args.resume).is_file():
+        parser.error(f"--resume: checkpoint not found: {args.resume}")
+    for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            parser.error(f"--{name.replace('_', '-')}: expected >= 1, got {value}")
+    train(hp, seed=args.seed, timesteps=args.timesteps, out=args.out, resume=args.resume, n_envs=args.n_envs,
+          eval_freq=args.eval_freq, eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq)
+
+
+if __name__ == "__main__":
+    main()

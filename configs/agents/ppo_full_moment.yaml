@@ -1,0 +1,23 @@
+# Study: can PPO find a gait when it sets the base moment of all 9 legs directly
+# (M0_i = action_i * 50 N m, held over each 0.05 s step)? Compare with ZeroPolicy and the
+# rate-mode thesis gait: ThesisPolicy in moment mode (the sampled P-law) is no baseline
+# here, it saturates at +-50 N m and crushes the body into the terrain after 4.6 s
+# (python -m agents.evaluate --policy thesis --env CiliaBot-v0 --episodes 1 --seed 0).
+# Moment mode runs ~10-30 env steps/s per process: 1e5 steps are >= 1 h with 2 envs.
+# rl-zoo3 format: python -m rl_zoo3.train --algo ppo --env CiliaBot-v0 --gym-packages cilia_gym -conf <this file>
+CiliaBot-v0:
+  n_timesteps: !!float 1e5
+  n_envs: 2
+  policy: 'MlpPolicy'
+  normalize: true
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  # log_std_init=-1 (action std 0.37): with std 1, base-moment actions mostly saturate at +-1
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  monitor_kwargs: "dict(info_keywords=('distance_travelled', 'total_actuation_work'))"

@@ -1,0 +1,21 @@
+# Study: all 9 legs, the action is each leg's target basal rate (omega_i = action_i * 1 rad/s),
+# tracked by the thesis P-law inside the integrator. Does PPO rediscover the thesis gait
+# (all legs at -0.5 rad/s, 90 degree metachronal lag, ~0.4 m/s) or beat its speed?
+# Rate mode runs ~180 env steps/s per process: 2e5 steps are ~10-30 min with 2 envs.
+# rl-zoo3 format: python -m rl_zoo3.train --algo ppo --env CiliaBotRate-v0 --gym-packages cilia_gym -conf <this file>
+CiliaBotRate-v0:
+  n_timesteps: !!float 2e5
+  n_envs: 2
+  policy: 'MlpPolicy'
+  normalize: true
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  # log_std_init=-1 (action std 0.37): with std 1, base-moment actions mostly saturate at +-1
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  monitor_kwargs: "dict(info_keywords=('distance_travelled', 'total_actuation_work'))"

@@ -1,0 +1,20 @@
+# Study: cilia-like actuation. No base moments: the action sets the internal shear density
+# (3 control points per leg, x 500 N/m) of all 9 legs, 27 actions. Can bending the legs
+# from inside (as a cilium's dynein motors do) propel the robot? Slow like moment mode.
+# rl-zoo3 format: python -m rl_zoo3.train --algo ppo --env CiliaBotShear-v0 --gym-packages cilia_gym -conf <this file>
+CiliaBotShear-v0:
+  n_timesteps: !!float 1e5
+  n_envs: 2
+  policy: 'MlpPolicy'
+  normalize: true
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  # log_std_init=-1 (action std 0.37): with std 1, base-moment actions mostly saturate at +-1
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  monitor_kwargs: "dict(info_keywords=('distance_travelled', 'total_actuation_work'))"

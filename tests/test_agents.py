@@ -1,0 +1,195 @@
+"""agents/: gait metrics, PPO training (fresh and resumed) and policy evaluation."""
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+from PIL import Image
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from agents import evaluate, metrics, train
+from cilia_gym.policies import ThesisPolicy
+
+AGENT_CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "agents"
+AGENT_CONFIGS = sorted(AGENT_CONFIG_DIR.glob("*.yaml"))
+
+
+# -- metrics -------------------------------------------------------------------------------
+def test_uniform_90_degree_lag_is_perfect_order():
+    lags = np.full((50, 8), 90.0)
+    assert metrics.metachronal_order(np.radians(lags)) == pytest.approx(1.0, abs=1e-12)
+    assert metrics.circular_mean_deg(lags) == pytest.approx(90.0, abs=1e-9)
+    assert metrics.circular_spread_deg(lags) == pytest.approx(0.0, abs=1e-5)
+
+
+def test_random_lags_are_disordered_and_spread_matches_a_known_std():
+    rng = np.random.default_rng(0)
+    uniform = rng.uniform(-np.pi, np.pi, size=(2000, 8))
+    assert 0.2 < metrics.metachronal_order(uniform) < 0.45  # sqrt(pi / 32) = 0.31 expected
+    narrow = rng.normal(90.0, 5.0, size=20000)
+    assert metrics.circular_spread_deg(narrow) == pytest.approx(5.0, rel=0.05)
+
+
+def test_circular_mean_across_the_wrap():
+    assert abs(metrics.circular_mean_deg([179.0, -179.0])) == pytest.approx(180.0, abs=1e-9)
+    assert metrics.circular_mean_deg([-170.0, 170.0, 180.0]) == pytest.approx(180.0, abs=1e-9)
+    assert metrics.circular_mean_deg([350.0, 10.0]) == pytest.approx(0.0, abs=1e-9)
+    assert metrics.circular_spread_deg([179.0, -179.0]) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_cost_of_transport():
+    assert metrics.cost_of_transport(100.0, 10.0, 4.0) == pytest.approx(2.5)
+    assert metrics.cost_of_transport(100.0, 10.0, -4.0) == pytest.approx(2.5)
+    assert metrics.cost_of_transport(100.0, 10.0, 0.0) == float("inf")
+    with pytest.raises(ValueError, match="weight"):
+        metrics.cost_of_transport(1.0, 0.0, 1.0)
+
+
+def test_episode_metrics_of_a_known_episode():
+    time = np.linspace(0.0, 2.0, 41)
+    lags = np.full((40, 8), 90.0)
+    result = metrics.episode_metrics(time, 1.0 + 0.4 * time, np.full(40, 0.5), lags, weight=10.0, ended_early=True)
+    assert result["forward_speed"] == pytest.approx(0.4)
+    assert result["distance"] == pytest.approx(0.8)
+    assert result["actuation_work"] == pytest.approx(20.0)
+    assert result["cost_of_transport"] == pytest.approx(20.0 / (10.0 * 0.8))
+    assert result["mean_lag_deg"] == pytest.approx(90.0)
+    assert result["metachronal_order"] == pytest.approx(1.0)
+    assert result["ended_early"] == 1.0 and result["episode_seconds"] == pytest.approx(2.0)
+    with pytest.raises(ValueError, match="T\\+1"):
+        metrics.episode_metrics(time[:-1], time[:-1], np.full(40, 0.5), lags, weight=10.0, ended_early=False)
+
+
+# -- configs ---------------------------------------------------------------------------------
+def test_agent_configs_build_the_intended_ppo_models():
+    expected = {
+        "ppo_full_moment": ("CiliaBot-v0", 9), "ppo_full_rate": ("CiliaBotRate-v0", 9),
+        "ppo_reduced3_rate": ("CiliaBotRate-v0", 3), "ppo_reduced3_moment": ("CiliaBotReduced-v0", 3),
+        "ppo_energy_rate": ("CiliaBotRate-v0", 9), "ppo_shear": ("CiliaBotShear-v0", 27),
+    }
+    assert sorted(path.stem for path in AGENT_CONFIGS) == sorted(expected)
+    for path in AGENT_CONFIGS:
+        hp = train.load_hyperparams(path)
+        env = DummyVecEnv([lambda: train.make_env(hp.env_id, **hp.env_kwargs)])
+        model = PPO(env=env, **hp.model_kwargs)
+        assert (hp.env_id, env.action_space.shape[0]) == expected[path.stem], path.name
+        assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (2, 512, 128, 10)
+        assert np.allclose(model.policy.log_std.detach().numpy(), -1.0)
+        assert hp.normalize_kwargs == {"gamma": 0.99}
+        env.close()
+    energy = train.load_hyperparams(AGENT_CONFIG_DIR / "ppo_energy_rate.yaml")
+    assert 0.005 <= energy.env_kwargs["ctrl_cost_weight"] <= 0.01
+
+
+def test_bad_hyperparameters_name_the_problem(tmp_path):
+    config = tmp_path / "bad.yaml"
+    config.write_text("CiliaBotRate-v0:\n  n_timesteps: 10\n  policy: MlpPolicy\n  learning_rate: 3e-4\n")
+    with pytest.raises(ValueError, match="learning_rate.*!!float"):
+        train.load_hyperparams(config)
+    config.write_text("CiliaBotRate-v0:\n  n_timesteps: 10\n  policy: MlpPolicy\n  n_stepz: 64\n")
+    with pytest.raises(ValueError, match="unknown PPO hyperparameters: n_stepz"):
+        train.load_hyperparams(config)
+    with pytest.raises(FileNotFoundError, match="missing.yaml"):
+        train.load_hyperparams(tmp_path / "missing.yaml")
+
+
+# -- training and evaluation -----------------------------------------------------------------
+TINY_CONFIG = {
+    "CiliaBotRate-v0": {
+        "n_envs": 1, "n_timesteps": 256, "policy": "MlpPolicy", "normalize": True, "n_steps": 64,
+        "batch_size": 32, "n_epochs": 2, "learning_rate": "lin_3e-4",
+        "policy_kwargs": "dict(log_std_init=-1, net_arch=dict(pi=[16], vf=[16]))",
+        "env_kwargs": {"episode_seconds": 2.0},
+    }
+}
+
+
+@pytest.fixture(scope="module")
+def trained_run(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("ppo")
+    config = directory / "tiny.yaml"
+    config.write_text(yaml.safe_dump(TINY_CONFIG))
+    result = train.train(config, seed=0, out=directory / "run", eval_freq=128, eval_episodes=1, checkpoint_freq=128)
+    return config, result
+
+
+def test_training_writes_a_model_that_evaluates(trained_run):
+    _, result = trained_run
+    out = result.out_dir
+    assert result.num_timesteps == 256
+    for name in ("model.zip", "vecnormalize.pkl", "checkpoints/ppo_128_steps.zip",
+                 "checkpoints/ppo_vecnormalize_128_steps.pkl", "best/best_model.zip", "best/vecnormalize.pkl",
+                 "logs/progress.csv"):
+        assert (out / name).is_file(), name
+    assert json.loads((out / "env.json").read_text()) == {"env_id": "CiliaBotRate-v0",
+                                                          "env_kwargs": {"episode_seconds": 2.0}}
+    summary = json.loads((out / "train_summary.json").read_text())
+    assert summary["num_timesteps"] == 256 and summary["wall_clock_seconds"] > 0
+    monitor = (out / "monitor" / "0.monitor.csv").read_text().splitlines()
+    assert monitor[1].split(",")[3:] == ["distance_travelled", "total_actuation_work"]
+    assert len(monitor) - 2 == 256 // 40  # completed 2 s (40-step) episodes
+
+    rows, summary = evaluate.evaluate_policy_metrics(None, None, str(out / "model.zip"), episodes=1, seed=0)
+    assert (summary["env_id"], summary["env_kwargs"]) == ("CiliaBotRate-v0", {"episode_seconds": 2.0})
+    assert len(rows) == 1 and rows[0]["episode_seconds"] == pytest.approx(2.0)
+    assert all(np.isfinite(rows[0][name]) for name in evaluate.METRICS)
+    env = gym.make("CiliaBotRate-v0", episode_seconds=2.0)
+    policy = evaluate.load_policy(str(out / "model.zip"), env, "CiliaBotRate-v0", {"episode_seconds": 2.0}, 0)
+    assert policy.normalizer is not None and not policy.normalizer.training
+
+
+def test_resume_continues_num_timesteps(trained_run):
+    config, result = trained_run
+    checkpoint = result.out_dir / "checkpoints" / "ppo_128_steps.zip"
+    resumed = train.train(config, seed=0, out=result.out_dir, resume=checkpoint, timesteps=384,
+                          eval_freq=10_000, checkpoint_freq=128)
+    assert resumed.num_timesteps == 384
+    assert PPO.load(result.out_dir / "model.zip").num_timesteps == 384
+    assert (result.out_dir / "checkpoints" / "ppo_384_steps.zip").is_file()
+    assert (result.out_dir / "logs_resumed_at_128" / "progress.csv").is_file()
+    with pytest.raises(ValueError, match="already has 384"):
+        train.train(config, out=result.out_dir, resume=result.out_dir / "model.zip", timesteps=384)
+
+
+def test_thesis_policy_evaluation_matches_a_direct_rollout():
+    env_kwargs = {"episode_seconds": 5.0}
+    rows, summary = evaluate.evaluate_policy_metrics("CiliaBotRate-v0", env_kwargs, "thesis", episodes=1, seed=7)
+    env = gym.make("CiliaBotRate-v0", **env_kwargs)
+    policy = ThesisPolicy(env)
+    observation, _ = env.reset(seed=7)
+    done = False
+    while not done:
+        observation, _, terminated, truncated, info = env.step(policy.predict(observation)[0])
+        done = terminated or truncated
+    assert rows[0]["distance"] == pytest.approx(info["distance_travelled"], rel=1e-9)
+    assert rows[0]["actuation_work"] == pytest.approx(info["total_actuation_work"], rel=1e-9)
+    assert rows[0]["distance"] > 1.0 and rows[0]["ended_early"] == 0.0
+    assert abs(summary["mean_lag_deg"]["mean"] - 90.0) < 3.0
+    assert summary["metachronal_order"]["mean"] > 0.95
+
+
+def test_evaluate_cli_writes_csv_json_and_gif(tmp_path):
+    evaluate.main(["--policy", "zero", "--env", "CiliaBotRate-v0", "--env-kwargs", '{"episode_seconds": 0.5}',
+                   "--episodes", "2", "--seed", "3", "--out", str(tmp_path), "--video"])
+    episodes = (tmp_path / "episodes.csv").read_text().splitlines()
+    assert len(episodes) == 3 and episodes[1].startswith("3,") and episodes[2].startswith("4,")
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["episodes"] == 2 and summary["fraction_ended_early"] == 0.0
+    assert summary["episode_seconds"]["mean"] == pytest.approx(0.5)
+    with Image.open(tmp_path / "episode0.gif") as gif:
+        assert gif.n_frames == 11  # reset + 10 steps
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--policy", "nonsense"], "neither one of thesis, zero, random"),
+    (["--policy", "missing/model.zip"], "nor an existing model file"),
+    (["--policy", "zero", "--env-kwargs", "{bad json"], "--env-kwargs: invalid JSON"),
+])
+def test_evaluate_cli_rejects_bad_input(argv, message, capsys):
+    with pytest.raises(SystemExit):
+        evaluate.main([*argv, "--episodes", "1", "--seed", "0"])
+    assert message in capsys.readouterr().err
