@@ -1,9 +1,11 @@
-"""Env steps per second (single process) per variant and policy.
+"""Env steps per second per variant and policy: one process, and two worker processes.
 
     python -m benchmarks.env_throughput [--steps 100] [--repeats 3]
 
 Median over repeats of (steps / wall time) for episodes started with reset(seed=0);
-the first call (numba cache load) happens before timing.
+the first call (numba cache load) happens before timing. "2 processes" runs
+``gym.make_vec(..., num_envs=2, vectorization_mode="async")`` and counts the steps of both
+workers (the machine has 2 cores).
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ import gymnasium as gym
 
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
+
+from .common import ROOT, announce_machine, command_line, header
 
 CASES = [("CiliaBotRate-v0", "thesis"), ("CiliaBot-v0", "zero"), ("CiliaBot-v0", "random"),
          ("CiliaBotReduced-v0", "random"), ("CiliaBotShear-v0", "random")]
@@ -34,16 +38,39 @@ def throughput(env_id: str, policy_name: str, steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def throughput_two_processes(env_id: str, policy_name: str, steps: int) -> float:
+    """Total env steps per second of an async vector env with 2 worker processes."""
+    vec = gym.make_vec(f"cilia_gym:{env_id}", num_envs=2, vectorization_mode="async")
+    single = gym.make(env_id)
+    policy = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": lambda e: RandomPolicy(e, seed=0)}[policy_name](single)
+    obs, _ = vec.reset(seed=0)
+    vec.step(policy.predict(obs)[0])  # workers load the numba cache
+    start = time.perf_counter()
+    for _ in range(steps):
+        action, _ = policy.predict(obs)
+        obs, *_ = vec.step(action)  # autoreset handles episode ends
+    rate = 2 * steps / (time.perf_counter() - start)
+    vec.close()
+    return rate
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
+    info = announce_machine()
     throughput("CiliaBot-v0", "zero", 1)  # load the numba cache
-    print("| env | policy | env steps/s (median) | real-time factor |\n|---|---|---|---|")
+    lines = ["| env | policy | env steps/s, 1 process (median) | real-time factor | env steps/s, 2 processes |",
+             "|---|---|---|---|---|"]
+    print("\n".join(lines))
     for env_id, policy in CASES:
         rate = statistics.median(throughput(env_id, policy, args.steps) for _ in range(args.repeats))
-        print(f"| {env_id} | {policy} | {rate:.1f} | {rate * 0.05:.1f} |", flush=True)
+        rate2 = statistics.median(throughput_two_processes(env_id, policy, args.steps) for _ in range(args.repeats))
+        lines.append(f"| {env_id} | {policy} | {rate:.1f} | {rate * 0.05:.1f} | {rate2:.1f} |")
+        print(lines[-1], flush=True)
+    report = header("Env throughput", info, command_line()) + lines
+    (ROOT / "benchmarks" / "results" / "env_throughput.md").write_text("\n".join(report) + "\n")
 
 
 if __name__ == "__main__":

@@ -6,10 +6,13 @@
   then runs continuously inside the integrator, so CiliaBot with this policy reproduces
   the standalone thesis run;
 * in ``"moment"`` mode it is a *sampled* P-law M0 = K (-omega - psidot) held over each
-  control step. The continuous gain Kp = 500 is unstable when sampled at any RL control
-  rate (the base-slope dynamics decay at ~1e6 1/s), so the sampled gain defaults to
-  ``sampled_gain`` = 5 N m s: it keeps the legs turning forward at roughly omega, but
-  tracks the rate far less tightly than the continuous law and lets the phase lags drift.
+  control step. No sampled gain reproduces the thesis gait: the basal slope is the
+  lightest degree of freedom of a leg (the continuous law with Kp = 500 damps it at
+  ~1e6 1/s), so a rate fed back once per 0.05 s makes the loop unstable at K >= 2 N m s
+  (the base element kinks, |V| reaches 0.7 and the body is crushed within 4-8 s), while
+  the stable gains K <= 1 N m s give moments too small to turn the legs against gravity
+  and contact: the robot barely moves (``python -m benchmarks.sampled_plaw``). The default ``sampled_gain`` = 1 is the stable one; this policy is a
+  lower baseline, and rate mode is the thesis controller.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ class _Policy:
 
 
 class ThesisPolicy(_Policy):
-    def __init__(self, env, omega: float = 0.5, sampled_gain: float = 5.0):
+    def __init__(self, env, omega: float = 0.5, sampled_gain: float = 1.0):
         super().__init__(env)
         self.omega = omega
         self.sampled_gain = sampled_gain

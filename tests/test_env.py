@@ -196,3 +196,16 @@ def test_a_new_process_loads_the_integrator_from_the_numba_cache():
     output = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
     misses, hits = map(int, output.split())
     assert misses == 0 and hits >= 1
+
+
+def test_sampled_p_law_at_its_default_gain_stays_bounded_in_moment_mode():
+    env = gym.make("CiliaBot-v0", episode_seconds=3.0)
+    policy = ThesisPolicy(env)
+    obs, _ = env.reset(seed=0)
+    done = False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(policy.predict(obs)[0])
+        # at K = 2 N m s the basal rates reach the 100 rad/s clip within 1 s and |V| 0.03
+        assert info["max_abs_V"] < 1e-3 and np.all(np.abs(obs[18:27]) < 20.0)
+        done = terminated or truncated
+    assert info["termination_reason"] == "time limit"

@@ -1,0 +1,149 @@
+"""Accuracy of one env step under random actions (issue 4, reference case c).
+
+    python -m benchmarks.transition_error [--action-mode rate|moment] [--seconds 2] [--reference-rtol 1e-6]
+
+The thesis robot driven by seeded random piecewise-constant actions (uniform in [-1, 1],
+held over 0.05 s: base moments |M0| <= 50 N m in "moment" mode, target rates |omega| <=
+1 rad/s tracked by the P-law in "rate" mode). Under random base moments it is sensitive to
+perturbations: two runs at different tolerances separate by ~50 % of the body excursion
+within 2 s (``benchmarks/random_moments.py``), so the error of a whole trajectory measures
+that sensitivity, not the solver. What an RL agent sees is the *transition*: from the
+state at t_k, with action a_k, where is the robot at t_k + dt? So the reference is a
+tight-tolerance trajectory y_ref(t_k), k = 0..K (stored under benchmarks/reference/ with a
+10x looser check run), and the error of a setting is, per control step, the distance
+between one env step started from y_ref(t_k) and y_ref(t_k+1): body position (m), basal
+angles (rad), leg tips (m). The table gives the median and the maximum over the K steps,
+and wall time per env step. ``velocity_error_time`` is the env option that scales the
+integrator's velocity error estimate (see CiliaBotEnv).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from cilia_gym.envs.ciliabot import CiliaBotEnv
+from cilia_gym.scene import basal_angles, tip_positions
+
+from .common import ROOT, announce_machine, command_line, header
+from .reference import HERE
+
+SETTINGS = [  # (rtol = atol, velocity_error_time)
+    (3e-2, 1.0), (1e-2, 1.0), (1e-3, 1.0), (1e-2, 0.0), (1e-3, 0.0), (1e-4, 0.0),
+]
+SEED = 0
+
+
+def make_env(action_mode: str, rtol: float, atol: float, velocity_error_time: float,
+             contact_tolerance: float = 1e-5) -> CiliaBotEnv:
+    from cilia_gym import load_config
+
+    config = load_config("thesis", {"solver.contact_tolerance": contact_tolerance})
+    return CiliaBotEnv(config, action_mode=action_mode, rtol=rtol, atol=atol, velocity_error_time=velocity_error_time,
+                       episode_seconds=1e6, reset_noise_scale=0.0)
+
+
+def actions(steps: int) -> np.ndarray:
+    return np.random.default_rng(SEED).uniform(-1.0, 1.0, size=(steps, 9))
+
+
+def trajectory(env: CiliaBotEnv, steps: int) -> tuple[np.ndarray, str]:
+    """States at the control times of one episode with the seeded random actions, up to
+    the end of the episode, and why it ended ("" if it ran all ``steps``)."""
+    env.reset(seed=SEED)
+    states = [env.get_state()["state"]]
+    for action in actions(steps):
+        _, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            return np.array(states), f"{info['termination_reason']} at t = {env.get_state()['time']:.2f} s"
+        states.append(env.get_state()["state"])
+    return np.array(states), ""
+
+
+def reference(action_mode: str, seconds: float, rtol: float) -> dict:
+    path = HERE / f"random_{action_mode}_T{seconds:g}_rtol{rtol:g}.npz"
+    if path.exists():
+        data = np.load(path)
+        return {"states": data["states"], "meta": json.loads(str(data["meta"]))}
+    steps = int(round(seconds / 0.05))
+    env = make_env(action_mode, rtol, rtol * 1e-3, 0.0, contact_tolerance=1e-8)
+    start = time.perf_counter()
+    (states, ended), wall, solver_steps = trajectory(env, steps), time.perf_counter() - start, env._solver.stats.steps
+    check = transition_errors(make_env(action_mode, 10 * rtol, 1e-2 * rtol, 0.0, contact_tolerance=1e-8), states)
+    meta = {"action_mode": action_mode, "seconds": seconds, "rtol": rtol, "atol": rtol * 1e-3,
+            "contact_tolerance": 1e-8, "wall_s": wall, "steps": solver_steps, "ended_early": ended,
+            "check_rtol": 10 * rtol,
+            "check_max_body_transition_error": float(check["body"].max())}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(path, states=states, meta=json.dumps(meta))
+    print(json.dumps(meta, indent=2), flush=True)
+    return {"states": states, "meta": meta}
+
+
+def transition_errors(env: CiliaBotEnv, states: np.ndarray) -> dict:
+    """Per-step errors of one env step started from each reference state."""
+    env.reset(seed=SEED)
+    errors = {"body": [], "basal": [], "tip": []}
+    scene = env.scene
+    step_size = 0.0
+    start = time.perf_counter()
+    for k, action in enumerate(actions(len(states) - 1)):
+        env.reset(options={"state": states[k], "time": 0.05 * k, "step_size": step_size})
+        env.step(action)
+        snapshot = env.get_state()
+        step_size = snapshot["step_size"]
+        q, _, body, _ = scene.legs_state(snapshot["state"])
+        q_ref, _, body_ref, _ = scene.legs_state(states[k + 1])
+        errors["body"].append(np.hypot(*(body[:2] - body_ref[:2])))
+        errors["basal"].append(np.max(np.abs(np.angle(np.exp(1j * (basal_angles(q) - basal_angles(q_ref)))))))
+        errors["tip"].append(np.max(np.linalg.norm(tip_positions(q) - tip_positions(q_ref), axis=-1)))
+    result = {key: np.array(value) for key, value in errors.items()}
+    result["wall_per_step"] = (time.perf_counter() - start) / (len(states) - 1)
+    return result
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--seconds", type=float, default=2.0)
+    parser.add_argument("--reference-rtol", type=float, default=1e-6)
+    parser.add_argument("--action-mode", choices=("moment", "rate"), default="rate")
+    args = parser.parse_args()
+    info = announce_machine()
+    ref = reference(args.action_mode, args.seconds, args.reference_rtol)
+    states = ref["states"]
+    scene = make_env(args.action_mode, 1e-2, 1e-2, 1.0).scene
+    body = np.array([scene.legs_state(state)[2][:2] for state in states])
+    motion = np.median(np.linalg.norm(np.diff(body, axis=0), axis=1))
+    peak_velocity = np.max(np.abs(states[:, scene.n_positions:]))
+    lines = [
+        f"Action mode {args.action_mode!r}. Reference: rtol {ref['meta']['rtol']:g}, {ref['meta']['steps']} integrator steps, "
+        f"{len(states) - 1} control steps{' (episode ended: ' + ref['meta']['ended_early'] + ')' if ref['meta']['ended_early'] else ''}, "
+        f"{ref['meta']['wall_s']:.0f} s; its 10x looser check run has max body transition error "
+        f"{ref['meta']['check_max_body_transition_error']:.1e} m. Median body displacement per control step: "
+        f"{motion:.2e} m. Largest velocity entry of the reference states (a base-slope rate X'(0), Y'(0) "
+        f"in 1/s): {peak_velocity:.1e}.",
+        "",
+        "| rtol = atol | velocity_error_time [s] | ms per env step | body error median / max [m] "
+        "| basal angle error median / max [rad] | tip error median / max [m] |",
+        "|---|---|---|---|---|---|",
+    ]
+    print("\n".join(lines), flush=True)
+    for rtol, velocity_error_time in SETTINGS:
+        errors = transition_errors(make_env(args.action_mode, rtol, rtol, velocity_error_time), states)
+        lines.append(
+            f"| {rtol:g} | {velocity_error_time:g} | {1e3 * errors['wall_per_step']:.1f} "
+            f"| {np.median(errors['body']):.1e} / {errors['body'].max():.1e} "
+            f"| {np.median(errors['basal']):.1e} / {errors['basal'].max():.1e} "
+            f"| {np.median(errors['tip']):.1e} / {errors['tip'].max():.1e} |"
+        )
+        print(lines[-1], flush=True)
+    report = header(f"One-step (transition) error under random actions, {args.action_mode} mode", info,
+                    command_line()) + lines
+    (ROOT / "benchmarks" / "results" / f"transition_error_{args.action_mode}.md").write_text("\n".join(report) + "\n")
+
+
+if __name__ == "__main__":
+    main()
