@@ -193,3 +193,18 @@ def test_evaluate_cli_rejects_bad_input(argv, message, capsys):
     with pytest.raises(SystemExit):
         evaluate.main([*argv, "--episodes", "1", "--seed", "0"])
     assert message in capsys.readouterr().err
+
+
+def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
+    from agents.study import learning_curves
+
+    directories = []
+    for seed in range(2):
+        directory = tmp_path / f"ppo_full_rate_seed{seed}"
+        directory.mkdir()
+        np.savez(directory / "evaluations.npz", timesteps=np.array([1000, 2000, 3000]),
+                 results=np.array([[1.0, 1.2], [2.0, 2.1], [3.0 + seed, 3.1]]))
+        directories.append(directory)
+    out = learning_curves("ppo_full_rate", directories, tmp_path / "curves.png")
+    assert out is not None and out.stat().st_size > 10_000
+    assert learning_curves("ppo_full_rate", [tmp_path / "missing"], tmp_path / "none.png") is None
