@@ -140,11 +140,12 @@ def evaluate_policy_metrics(
     episodes: int,
     seed: int,
     video: str | Path | None = None,
+    video_stride: int = 1,
 ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """Run ``episodes`` episodes (seeds seed, seed+1, ...) of ``policy`` (a name in
     :data:`NAMED_POLICIES` or a model path) and return (one metrics row per episode,
     summary). ``env_id``/``env_kwargs`` as in :func:`resolve_env`; ``video``: GIF path for
-    the first episode."""
+    the first episode, keeping every ``video_stride``-th frame (played back in real time)."""
     if episodes < 1:
         raise ValueError(f"episodes: expected >= 1, got {episodes}")
     env_id, env_kwargs = resolve_env(policy, env_id, env_kwargs)
@@ -157,7 +158,7 @@ def evaluate_policy_metrics(
         for episode in range(episodes):
             rows.append(run_episode(env, predictor, seed + episode, weight, frames if episode == 0 else None))
         if video is not None:
-            write_gif(frames, Path(video), env.unwrapped.metadata["render_fps"])
+            write_gif(frames[::video_stride], Path(video), env.unwrapped.metadata["render_fps"] / video_stride)
     finally:
         env.close()
     summary = {"policy": policy, "env_id": env_id, "env_kwargs": env_kwargs, "seed": seed, **summarize(rows)}

@@ -99,7 +99,7 @@ def run_study(study: str, episodes: int, seed: int) -> str:
     if curves is not None:
         lines += ["", f"![learning curves]({curves.name})"]
     if best[1] is not None:
-        evaluate_policy_metrics(env_id, env_kwargs, best[1], 1, seed, video=RESULTS / f"{study}.gif")
+        evaluate_policy_metrics(env_id, env_kwargs, best[1], 1, seed, video=RESULTS / f"{study}.gif", video_stride=4)
         lines += ["", f"![best learned gait]({study}.gif)"]
     text = "\n".join(lines) + "\n"
     (RESULTS / f"{study}.md").write_text(text)

@@ -293,7 +293,8 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         base_moment=np.zeros(legs),
         rate_target=np.full(legs, -config.controller.omega),
         rate_gain=np.full(legs, config.controller.kp if config.controller.mode == "p_law" else 0.0),
-        shear_resultant=np.ascontiguousarray(np.broadcast_to(shear_resultant(mesh, density), (legs,) + mesh.qp_s.shape)),
+        # a writable copy: a read-only broadcast view is a different numba type (recompiles)
+        shear_resultant=np.array(np.broadcast_to(shear_resultant(mesh, density), (legs,) + mesh.qp_s.shape)),
     )
     y_q = [q_legs[k, first_dof:] for k in range(legs)]
     if body_mode == BODY_FREE:

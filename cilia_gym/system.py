@@ -245,9 +245,6 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
         if model.has_body_contact:
             for c in range(2):
                 mode = contact_mode[legs + c]
-                # Eq. 3.52: P1 can touch only when theta <= 0, P2 only when theta >= 0
-                if mode < 0 and ((c == 0 and body_q[2] > 0.0) or (c == 1 and body_q[2] < 0.0)):
-                    continue
                 ox = model.contact_point_offsets[c, 0]
                 oy = model.contact_point_offsets[c, 1]
                 px, py, _, _ = body_point(body_q, ox, oy)
@@ -570,9 +567,14 @@ def dense_jacobian(model, inputs, y):
 @njit(cache=True)
 def contact_gaps(model, y):
     """Signed depth of every contact candidate (N leg tips, then P1, P2): >= 0 means in
-    contact (Eqs. 3.22, 3.52). A body corner excluded by the theta-sign condition of
-    Eq. 3.52 gets -1. The integrator holds the contact set fixed within a step and locates
-    sign changes of these gaps (events) on the dense output."""
+    contact (Eqs. 3.22, 3.52). The integrator holds the contact set fixed within a step and
+    locates sign changes of these gaps (events) on the dense output.
+
+    Deviation from Eq. 3.52: a body corner touches whenever it is below the terrain; the
+    thesis' extra condition (P1 only for theta <= 0, P2 only for theta >= 0) is dropped.
+    On the flat terrain the lower corner is the one that penetrates anyway, and the
+    condition made the contact set jump at theta = 0: a body lying flat switched P1/P2 at
+    every step (benchmarks/results/stability.md)."""
     gaps = np.full(model.legs + 2, -1.0)
     if not model.has_tip_contact:
         return gaps
@@ -584,8 +586,6 @@ def contact_gaps(model, y):
     if model.has_body_contact:
         body_q = y[model.legs * free:model.legs * free + 3]
         for c in range(2):
-            if (c == 0 and body_q[2] > 0.0) or (c == 1 and body_q[2] < 0.0):
-                continue
             px, py, _, _ = body_point(body_q, model.contact_point_offsets[c, 0], model.contact_point_offsets[c, 1])
             depth, _, _ = penetration(px, py, model.terrain)
             gaps[model.legs + c] = depth

@@ -78,7 +78,7 @@ def robot_states():
     tilted = moving.copy()
     nq = THESIS.n_positions
     tilted[nq - 3] += 1.0  # push the body into the terrain: P1 / P2 contact
-    tilted[nq - 1] = -0.01  # theta < 0: only P1 may touch (Eq. 3.52)
+    tilted[nq - 1] = -0.01  # theta < 0: P1 is the lower corner
     return {"moving": moving, "body_contact": tilted}
 
 

@@ -59,8 +59,8 @@ def tip_contact_force(x, y, vx, vy, terrain, epsilon, nu, mode, dforce_dpos, dfo
 @njit(cache=True)
 def body_contact_force(x, y, terrain, epsilon, mode, dforce_dpos):
     """Normal-only penalty at a body corner P1/P2 (Eq. 3.52; friction neglected as in the
-    thesis). The theta-sign conditions of Eq. 3.52 are applied by the caller; ``mode`` as
-    in :func:`tip_contact_force`."""
+    thesis), decided by the corner's own depth (the theta-sign conditions of Eq. 3.52 are
+    dropped, see ``system.contact_gaps``); ``mode`` as in :func:`tip_contact_force`."""
     depth, nx, ny = penetration(x, y, terrain)
     dforce_dpos[:, :] = 0.0
     if (mode < 0 and depth < 0.0) or mode == 0:
