@@ -9,9 +9,10 @@
   control step. No sampled gain reproduces the thesis gait: the basal slope is the
   lightest degree of freedom of a leg (the continuous law with Kp = 500 damps it at
   ~1e6 1/s), so a rate fed back once per 0.05 s makes the loop unstable at K >= 2 N m s
-  (the base element kinks, |V| reaches 0.7 and the body is crushed within 4-8 s), while
-  the stable gains K <= 1 N m s give moments too small to turn the legs against gravity
-  and contact: the robot barely moves (``python -m benchmarks.sampled_plaw``). The default ``sampled_gain`` = 1 is the stable one; this policy is a
+  (the base element kinks: local stretch > 400 %, the body is crushed after 5.5-6 s),
+  while the stable gains K <= 1 N m s give moments too small to turn the legs against
+  gravity and contact: 0.29 m in 10 s against ~4 m with the continuous law
+  (``python -m benchmarks.sampled_plaw``). The default ``sampled_gain`` = 1 is the stable one; this policy is a
   lower baseline, and rate mode is the thesis controller.
 """
 
