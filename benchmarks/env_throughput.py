@@ -21,7 +21,7 @@ from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
 
 from .common import ROOT, announce_machine, command_line, header
 
-CASES = [("CiliaBotRate-v0", "thesis"), ("CiliaBot-v0", "zero"), ("CiliaBot-v0", "random"),
+CASES = [("CiliaBotRate-v0", "thesis"), ("CiliaBotRate-v0", "random"), ("CiliaBot-v0", "zero"), ("CiliaBot-v0", "random"),
          ("CiliaBotReduced-v0", "random"), ("CiliaBotShear-v0", "random")]
 
 
