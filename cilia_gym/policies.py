@@ -12,8 +12,8 @@
   (the base element kinks: local stretch > 400 %, the body is crushed after 5.5-6 s),
   while the stable gains K <= 1 N m s give moments too small to turn the legs against
   gravity and contact: 0.29 m in 10 s against ~4 m with the continuous law
-  (``python -m benchmarks.sampled_plaw``). The default ``sampled_gain`` = 1 is the stable one; this policy is a
-  lower baseline, and rate mode is the thesis controller.
+  (``python -m benchmarks.sampled_plaw``). The default ``sampled_gain`` = 1 is the stable
+  one; this policy is a lower baseline, and rate mode is the thesis controller.
 """
 
 from __future__ import annotations
