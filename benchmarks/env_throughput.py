@@ -25,9 +25,13 @@ CASES = [("CiliaBotRate-v0", "thesis"), ("CiliaBotRate-v0", "random"), ("CiliaBo
          ("CiliaBotReduced-v0", "random"), ("CiliaBotShear-v0", "random")]
 
 
+def make_policy(name: str, env):
+    return {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": lambda e: RandomPolicy(e, seed=0)}[name](env)
+
+
 def throughput(env_id: str, policy_name: str, steps: int) -> float:
     env = gym.make(env_id)
-    policy = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": lambda e: RandomPolicy(e, seed=0)}[policy_name](env)
+    policy = make_policy(policy_name, env)
     obs, _ = env.reset(seed=0)
     start = time.perf_counter()
     for _ in range(steps):
@@ -41,8 +45,7 @@ def throughput(env_id: str, policy_name: str, steps: int) -> float:
 def throughput_two_processes(env_id: str, policy_name: str, steps: int) -> float:
     """Total env steps per second of an async vector env with 2 worker processes."""
     vec = gym.make_vec(f"cilia_gym:{env_id}", num_envs=2, vectorization_mode="async")
-    single = gym.make(env_id)
-    policy = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": lambda e: RandomPolicy(e, seed=0)}[policy_name](single)
+    policy = make_policy(policy_name, gym.make(env_id))
     obs, _ = vec.reset(seed=0)
     vec.step(policy.predict(obs)[0])  # workers load the numba cache
     start = time.perf_counter()

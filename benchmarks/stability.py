@@ -70,7 +70,7 @@ from cilia_gym import build_scene
 from cilia_gym.energy import mechanical_energy
 from cilia_gym.radau import RadauSolver, SimulationDiverged
 from cilia_gym.fem import hermite_shape
-from cilia_gym.scene import Scene, inextensibility_measure
+from cilia_gym.scene import Scene, basal_rates, inextensibility_measure
 from cilia_gym.system import contact_gaps, evaluate, free_contacts, rhs, unpack_state
 
 from .common import RESULTS, command_line, header, log, machine_info, markdown_table
@@ -409,7 +409,7 @@ class Tracker:
         else:
             self.mode[(self.mode == 1) & (gaps < -self.event_tolerance)] = 0
             self.mode[(self.mode == 0) & (gaps > self.event_tolerance)] = 1
-            self.mode[gaps == -1.0] = 0  # body corner excluded by the theta sign (Eq. 3.52)
+            self.mode[gaps == -1.0] = 0  # a contact candidate the model does not have
         return self.mode
 
     def add(self, t: float, y: np.ndarray, *, force_energy: bool = False) -> None:
@@ -418,8 +418,7 @@ class Tracker:
             return
         scene = self.scene
         q_legs, v_legs, _, _ = scene.legs_state(y)
-        xs, ys, xd, yd = q_legs[:, 1], q_legs[:, 3], v_legs[:, 1], v_legs[:, 3]
-        rate = np.abs(xs * yd - ys * xd) / (xs * xs + ys * ys)
+        rate = np.abs(basal_rates(q_legs, v_legs))
         self.max_basal_rate = max(self.max_basal_rate, float(rate.max()))
         self.max_V = max(self.max_V, float(np.max(np.abs(inextensibility_measure(scene.mesh, q_legs)))))
         stretch = np.abs(np.hypot(q_legs[:, self.mesh_x] @ self.slopes.T, q_legs[:, self.mesh_y] @ self.slopes.T) - 1.0)

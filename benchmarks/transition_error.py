@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 
+from cilia_gym import load_config
 from cilia_gym.envs.ciliabot import CiliaBotEnv
 from cilia_gym.scene import basal_angles, tip_positions
 
@@ -39,8 +40,6 @@ SEED = 0
 
 def make_env(action_mode: str, rtol: float, atol: float, velocity_error_time: float,
              contact_tolerance: float = 1e-5) -> CiliaBotEnv:
-    from cilia_gym import load_config
-
     config = load_config("thesis", {"solver.contact_tolerance": contact_tolerance})
     return CiliaBotEnv(config, action_mode=action_mode, rtol=rtol, atol=atol, velocity_error_time=velocity_error_time,
                        episode_seconds=1e6, reset_noise_scale=0.0)

@@ -181,6 +181,13 @@ def basal_angles(q_legs: np.ndarray) -> np.ndarray:
     return np.arctan2(q_legs[..., 3], q_legs[..., 1])
 
 
+def basal_rates(q_legs: np.ndarray, v_legs: np.ndarray) -> np.ndarray:
+    """psidot(0) = (X'(0) Ydot'(0) - Y'(0) Xdot'(0)) / (X'(0)^2 + Y'(0)^2), the rate the
+    P-law feeds back (Eq. 3.21), from leg unknowns and their velocities (..., N, 4n)."""
+    xs, ys, xd, yd = q_legs[..., 1], q_legs[..., 3], v_legs[..., 1], v_legs[..., 3]
+    return (xs * yd - ys * xd) / (xs * xs + ys * ys)
+
+
 def inextensibility_measure(mesh: HermiteMesh, q_legs: np.ndarray) -> np.ndarray:
     """Thesis measure V = int (X'^2 + Y'^2 - 1) ds per leg (Eq. 3.40)."""
     x_slopes = q_legs[..., mesh.x_dofs] @ mesh.dphi.T  # (..., E, Q)

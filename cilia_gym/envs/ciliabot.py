@@ -11,7 +11,7 @@ from gymnasium.utils import EzPickle
 
 from ..config import SceneConfig, load_config
 from ..radau import RadauSolver, SimulationDiverged
-from ..scene import Scene, basal_angles, build_scene, inextensibility_measure, tip_positions
+from ..scene import Scene, basal_angles, basal_rates, build_scene, inextensibility_measure, tip_positions
 from ..simulate import neighbour_phase_lags
 from ..system import contact_flags
 
@@ -221,8 +221,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
     def _observation(self, y: np.ndarray) -> np.ndarray:
         q_legs, v_legs, body_q, body_v = self.scene.legs_state(y)
         psi = basal_angles(q_legs)
-        xs, ys, xd, yd = q_legs[:, 1], q_legs[:, 3], v_legs[:, 1], v_legs[:, 3]
-        rate = (xs * yd - ys * xd) / (xs * xs + ys * ys)
+        rate = basal_rates(q_legs, v_legs)
         x_terr = self.scene.config.terrain.x
         parts = [np.cos(psi), np.sin(psi), rate, [body_q[0] - x_terr], [body_q[2]], body_v]
         if self.include_tips:
@@ -248,8 +247,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
                 # power of the internal shear: a int F kappadot ds (Eq. 3.13)
                 power += max(0.0, self.scene.model.filament_spacing * np.sum(inputs.shear_resultant[leg] * kappa_rate * mesh.qp_weight))
             return power
-        xs, ys, xd, yd = q_legs[:, 1], q_legs[:, 3], v_legs[:, 1], v_legs[:, 3]
-        rate = (xs * yd - ys * xd) / (xs * xs + ys * ys)
+        rate = basal_rates(q_legs, v_legs)
         if self.action_mode == "moment":
             moment = inputs.base_moment
         else:
