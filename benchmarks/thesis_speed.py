@@ -69,11 +69,11 @@ def warm_up(scene) -> float:
     return simulate(scene, t_final=0.01, dt_out=0.01, rtol=1e-2, atol=1e-2, method="radau").compile_s
 
 
-def run(scene, t_final: float, rtol: float, atol: float, keep_body: bool = False) -> dict:
-    """One radau run: solver statistics (+ body trajectory, final state); in a forked child."""
+def run(scene, t_final: float, rtol: float, atol: float, keep_body: bool = False, method: str = "radau") -> dict:
+    """One run: solver statistics (+ body trajectory, final state); in a forked child."""
     from cilia_gym.simulate import simulate
 
-    result = simulate(scene, t_final=t_final, dt_out=DT_OUT, rtol=rtol, atol=atol, method="radau")
+    result = simulate(scene, t_final=t_final, dt_out=DT_OUT, rtol=rtol, atol=atol, method=method)
     row = solver_stats(result)
     row["y_final"] = result.y[-1]
     if keep_body:
@@ -82,8 +82,8 @@ def run(scene, t_final: float, rtol: float, atol: float, keep_body: bool = False
     return row
 
 
-def timed(scene, t_final, rtol, atol, args, *, timeout, keep_body=False):
-    return median_time(lambda: run(scene, t_final, rtol, atol, keep_body), args.repeats,
+def timed(scene, t_final, rtol, atol, args, *, timeout, keep_body=False, method="radau"):
+    return median_time(lambda: run(scene, t_final, rtol, atol, keep_body, method), args.repeats,
                        measure=lambda r: r["wall_s"], timeout=timeout, long_run=args.long_run)
 
 

@@ -1,9 +1,11 @@
 """Accuracy of one env step under random actions (issue 4, reference case c).
 
     python -m benchmarks.transition_error [--action-mode rate|moment] [--seconds 2] [--reference-rtol 1e-6]
+        [--max-moment 50] [--settings 1e-2:1,1e-2:0,...]
 
 The thesis robot driven by seeded random piecewise-constant actions (uniform in [-1, 1],
-held over 0.05 s: base moments |M0| <= 50 N m in "moment" mode, target rates |omega| <=
+held over 0.05 s: base moments |M0| <= ``--max-moment`` (default the env's 50 N m) in
+"moment" mode, target rates |omega| <=
 1 rad/s tracked by the P-law in "rate" mode). Under random base moments it is sensitive to
 perturbations: two runs at different tolerances separate by ~50 % of the body excursion
 within 2 s (``benchmarks/random_moments.py``), so the error of a whole trajectory measures
@@ -39,10 +41,10 @@ SEED = 0
 
 
 def make_env(action_mode: str, rtol: float, atol: float, velocity_error_time: float,
-             contact_tolerance: float = 1e-5) -> CiliaBotEnv:
+             contact_tolerance: float = 1e-5, max_moment: float = 50.0) -> CiliaBotEnv:
     config = load_config("thesis", {"solver.contact_tolerance": contact_tolerance})
     return CiliaBotEnv(config, action_mode=action_mode, rtol=rtol, atol=atol, velocity_error_time=velocity_error_time,
-                       episode_seconds=1e6, reset_noise_scale=0.0)
+                       episode_seconds=1e6, reset_noise_scale=0.0, max_moment=max_moment)
 
 
 def actions(steps: int) -> np.ndarray:
@@ -62,17 +64,19 @@ def trajectory(env: CiliaBotEnv, steps: int) -> tuple[np.ndarray, str]:
     return np.array(states), ""
 
 
-def reference(action_mode: str, seconds: float, rtol: float) -> dict:
-    path = HERE / f"random_{action_mode}_T{seconds:g}_rtol{rtol:g}.npz"
+def reference(action_mode: str, seconds: float, rtol: float, max_moment: float) -> dict:
+    scale = f"_M{max_moment:g}" if action_mode == "moment" else ""
+    path = HERE / f"random_{action_mode}{scale}_T{seconds:g}_rtol{rtol:g}.npz"
     if path.exists():
         data = np.load(path)
         return {"states": data["states"], "meta": json.loads(str(data["meta"]))}
     steps = int(round(seconds / 0.05))
-    env = make_env(action_mode, rtol, rtol * 1e-3, 0.0, contact_tolerance=1e-8)
+    env = make_env(action_mode, rtol, rtol * 1e-3, 0.0, contact_tolerance=1e-8, max_moment=max_moment)
     start = time.perf_counter()
     (states, ended), wall, solver_steps = trajectory(env, steps), time.perf_counter() - start, env._solver.stats.steps
-    check = transition_errors(make_env(action_mode, 10 * rtol, 1e-2 * rtol, 0.0, contact_tolerance=1e-8), states)
-    meta = {"action_mode": action_mode, "seconds": seconds, "rtol": rtol, "atol": rtol * 1e-3,
+    check = transition_errors(make_env(action_mode, 10 * rtol, 1e-2 * rtol, 0.0, contact_tolerance=1e-8,
+                                       max_moment=max_moment), states)
+    meta = {"action_mode": action_mode, "max_moment": max_moment, "seconds": seconds, "rtol": rtol, "atol": rtol * 1e-3,
             "contact_tolerance": 1e-8, "wall_s": wall, "steps": solver_steps, "ended_early": ended,
             "check_rtol": 10 * rtol,
             "check_max_body_transition_error": float(check["body"].max())}
@@ -109,16 +113,20 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=2.0)
     parser.add_argument("--reference-rtol", type=float, default=1e-6)
     parser.add_argument("--action-mode", choices=("moment", "rate"), default="rate")
+    parser.add_argument("--max-moment", type=float, default=50.0, help="moment mode: action scale [N m]")
+    parser.add_argument("--settings", default=",".join(f"{r:g}:{v:g}" for r, v in SETTINGS),
+                        help="'rtol:velocity_error_time,...' to compare (rtol = atol)")
     args = parser.parse_args()
     info = announce_machine()
-    ref = reference(args.action_mode, args.seconds, args.reference_rtol)
+    ref = reference(args.action_mode, args.seconds, args.reference_rtol, args.max_moment)
     states = ref["states"]
     scene = make_env(args.action_mode, 1e-2, 1e-2, 1.0).scene
     body = np.array([scene.legs_state(state)[2][:2] for state in states])
     motion = np.median(np.linalg.norm(np.diff(body, axis=0), axis=1))
     peak_velocity = np.max(np.abs(states[:, scene.n_positions:]))
+    scale = f" with |M0| <= {args.max_moment:g} N m" if args.action_mode == "moment" else ""
     lines = [
-        f"Action mode {args.action_mode!r}. Reference: rtol {ref['meta']['rtol']:g}, {ref['meta']['steps']} integrator steps, "
+        f"Action mode {args.action_mode!r}{scale}. Reference: rtol {ref['meta']['rtol']:g}, {ref['meta']['steps']} integrator steps, "
         f"{len(states) - 1} control steps{' (episode ended: ' + ref['meta']['ended_early'] + ')' if ref['meta']['ended_early'] else ''}, "
         f"{ref['meta']['wall_s']:.0f} s; its 10x looser check run has max body transition error "
         f"{ref['meta']['check_max_body_transition_error']:.1e} m. Median body displacement per control step: "
@@ -130,8 +138,9 @@ def main() -> None:
         "|---|---|---|---|---|---|",
     ]
     print("\n".join(lines), flush=True)
-    for rtol, velocity_error_time in SETTINGS:
-        errors = transition_errors(make_env(args.action_mode, rtol, rtol, velocity_error_time), states)
+    for rtol, velocity_error_time in [tuple(float(x) for x in item.split(":")) for item in args.settings.split(",")]:
+        errors = transition_errors(make_env(args.action_mode, rtol, rtol, velocity_error_time,
+                                            max_moment=args.max_moment), states)
         lines.append(
             f"| {rtol:g} | {velocity_error_time:g} | {1e3 * errors['wall_per_step']:.1f} "
             f"| {np.median(errors['body']):.1e} / {errors['body'].max():.1e} "
@@ -141,7 +150,8 @@ def main() -> None:
         print(lines[-1], flush=True)
     report = header(f"One-step (transition) error under random actions, {args.action_mode} mode", info,
                     command_line()) + lines
-    (ROOT / "benchmarks" / "results" / f"transition_error_{args.action_mode}.md").write_text("\n".join(report) + "\n")
+    suffix = f"_M{args.max_moment:g}" if args.action_mode == "moment" else ""
+    (ROOT / "benchmarks" / "results" / f"transition_error_{args.action_mode}{suffix}.md").write_text("\n".join(report) + "\n")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,141 @@
+"""Other integrators on the thesis run: scipy's implicit methods and an explicit one.
+
+    .venv/bin/python -m benchmarks.thesis_methods [--t-final 5] [--budget 300] [--repeats 3]
+
+(a) ``cilia_gym.radau`` and scipy ``solve_ivp`` Radau, BDF and LSODA with the same numba
+    right-hand side and dense Jacobian (``solver.method=scipy-*``) on the first
+    ``--t-final`` s of the thesis run (scipy-Radau needs ~10 s of wall per simulated
+    second, so not the whole 50 s), at the (rtol, atol) pairs of
+    ``benchmarks.thesis_speed`` part (a), timed the same way (median steady-state wall
+    time, kernels compiled beforehand, a run stopped after ``--budget`` s), with the same
+    body error against the rtol 1e-6 reference restricted to [0, t_final]. scipy gets no
+    contact events: the contact mode is read from the state at every evaluation.
+(b) Explicit: scipy RK45 (Dormand-Prince 5(4)) from the thesis initial state over
+    ``--explicit-seconds``. Its mean accepted step and the cost per simulated second give
+    the wall time 50 s would take; the stiffest eigenvalue of the Jacobian at the initial
+    state, |lambda|_max, is what limits the step (an explicit method is stable only for
+    h |lambda| below ~3).
+
+Writes ``benchmarks/results/thesis_methods.{md,csv}``; ``python -m benchmarks.work_precision``
+draws these rows with the radau rows of ``thesis_speed.csv``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from benchmarks.common import RESULTS, announce_machine, command_line, fmt, header, log, markdown_table, write_csv
+from benchmarks.thesis_speed import DEFAULT_PAIRS, body_errors, make_scene, stats_columns, thesis_reference, timed
+
+METHODS = ("radau", "scipy-Radau", "scipy-BDF", "scipy-LSODA")
+THESIS_SECONDS = 50.0  # the explicit method's cost is extrapolated to the whole thesis run
+COLUMNS_A = [("method", "method"), ("rtol", "rtol"), ("atol", "atol"), ("median_wall_s", "median wall [s]"),
+             ("rhs_evals", "rhs evals"), ("jac_evals", "jac evals"), ("factorizations", "LU"),
+             ("body_err_max_rel", "max body error / distance"), ("body_err_final_rel", "final body error / distance"),
+             ("runs", "runs"), ("status", "status")]
+
+
+def part_a(args) -> list[dict]:
+    from cilia_gym.simulate import simulate
+
+    ref = thesis_reference(args.t_final)
+    scene = make_scene()
+    rows = []
+    for method in args.methods:
+        simulate(scene, t_final=0.01, dt_out=0.01, method=method)  # compile in the parent; the timed children fork
+        for rtol, atol in args.pairs:
+            timing = timed(scene, args.t_final, rtol, atol, args, timeout=args.budget, keep_body=True, method=method)
+            row = {"part": "a", "method": method, "t_final": args.t_final, "rtol": rtol, "atol": atol,
+                   **stats_columns(timing, args.t_final)}
+            if ref is not None and timing.result is not None:
+                row.update(body_errors(timing.result["t"], timing.result["body"], ref))
+            rows.append(row)
+            log(f"(a) {method} rtol {rtol:g} atol {atol:g}: wall {fmt(row.get('median_wall_s'))} s, "
+                f"body error / distance {fmt(row.get('body_err_max_rel'))}  [{row['status']}, {row['runs']} runs]")
+            if not timing.ok:
+                break  # tighter tolerances of this method cost more still
+    return rows
+
+
+def part_b(args) -> list[dict]:
+    """RK45 over a short window: step size, stiffness and the extrapolated 50 s cost."""
+    from scipy.integrate import solve_ivp
+
+    from cilia_gym.system import dense_jacobian, rhs
+
+    scene = make_scene()
+    model, inputs, y0 = scene.model, scene.inputs, scene.y0
+    rhs(model, inputs, y0)  # compile
+    stiffest = float(np.max(np.abs(np.linalg.eigvals(dense_jacobian(model, inputs, y0)))))
+    rows = []
+    for rtol in args.explicit_rtols:
+        start = time.perf_counter()
+        sol = solve_ivp(lambda t, y: rhs(model, inputs, y), (0.0, args.explicit_seconds), y0, method="RK45",
+                        rtol=rtol, atol=rtol * 1e-3)
+        wall = time.perf_counter() - start
+        steps = len(sol.t) - 1
+        mean_step = args.explicit_seconds / steps
+        rows.append({"part": "b", "method": "scipy-RK45", "rtol": rtol, "atol": rtol * 1e-3,
+                     "window_s": args.explicit_seconds, "status": "ok" if sol.success else sol.message,
+                     "steps": steps, "rhs_evals": int(sol.nfev), "wall_s": wall, "mean_step_s": mean_step,
+                     "stiffest_eigenvalue": stiffest, "h_times_lambda": mean_step * stiffest,
+                     "extrapolated_wall_s": wall * THESIS_SECONDS / args.explicit_seconds})
+        log(f"(b) RK45 rtol {rtol:g}: {steps} steps in {wall:.2f} s over {args.explicit_seconds:g} s, mean step "
+            f"{mean_step:.2e} s, h |lambda|max = {mean_step * stiffest:.2f}, {THESIS_SECONDS:g} s would take "
+            f"~{rows[-1]['extrapolated_wall_s']:.0f} s")
+    return rows
+
+
+COLUMNS_B = [("rtol", "rtol"), ("atol", "atol"), ("window_s", "window [s]"), ("steps", "steps"),
+             ("rhs_evals", "rhs evals"), ("wall_s", "wall [s]"), ("mean_step_s", "mean step [s]"),
+             ("stiffest_eigenvalue", "abs(lambda) max [1/s]"), ("h_times_lambda", "h abs(lambda) max"),
+             ("extrapolated_wall_s", "extrapolated wall for 50 s [s]"), ("status", "status")]
+
+
+def write_report(args, info, rows_a, rows_b) -> None:
+    lines = header("Thesis run: scipy's implicit methods and an explicit one", info, command_line())
+    if rows_a:
+        lines += [f"## (a) radau and scipy solve_ivp, first {args.t_final:g} s of the thesis run", "",
+                  "Same numba rhs and dense Jacobian as radau; error against the rtol 1e-6 reference of "
+                  "`benchmarks.thesis_speed`, restricted to the same window, relative to the distance travelled in it. A method's tighter tolerances are "
+                  f"skipped once one fails or exceeds the {args.budget:g} s budget. scipy reports no accepted or "
+                  "rejected step counts.", ""]
+        lines += markdown_table(rows_a, COLUMNS_A) + [""]
+    if rows_b:
+        lines += [f"## (b) Explicit: scipy RK45 over the first {args.explicit_seconds:g} s", "",
+                  "Extrapolated wall = window wall x 50 s / window (the stiffness does not decay: the P-law and "
+                  "the penalty terms stay).", ""]
+        lines += markdown_table(rows_b, COLUMNS_B) + [""]
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "thesis_methods.md").write_text("\n".join(lines))
+    write_csv(rows_a + rows_b, RESULTS / "thesis_methods.csv")
+    log(f"wrote {RESULTS / 'thesis_methods.md'}")
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--t-final", type=float, default=5.0)
+    p.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    p.add_argument("--pairs", type=lambda text: [tuple(float(x) for x in item.split(":")) for item in text.split(",")],
+                   default=DEFAULT_PAIRS[2:], help="'rtol:atol,...' (default: thesis_speed's from 1e-2:1e-2)")
+    p.add_argument("--budget", type=float, default=300.0, help="wall-clock budget of one run [s]")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--long-run", type=float, default=30.0, help="runs longer than this [s] end a series after one")
+    p.add_argument("--explicit-seconds", type=float, default=0.02)
+    p.add_argument("--explicit-rtols", type=float, nargs="+", default=[1e-2, 1e-4])
+    p.add_argument("--parts", default="a,b")
+    args = p.parse_args(argv)
+    if args.repeats < 1 or args.budget <= 0 or args.explicit_seconds <= 0:
+        p.error("--repeats >= 1, --budget > 0 and --explicit-seconds > 0 expected")
+    parts = set(args.parts.split(","))
+    info = announce_machine()
+    rows_b = part_b(args) if "b" in parts else []
+    rows_a = part_a(args) if "a" in parts else []
+    write_report(args, info, rows_a, rows_b)
+
+
+if __name__ == "__main__":
+    main()
