@@ -1,11 +1,12 @@
 """The PPO studies: committed models against the thesis, zero and random policies.
 
     python -m agents.study [--study NAME ...] [--episodes 3] [--seed 100]
+    python -m agents.study --collect runs/agents/ppo_full_rate_seed1 ...   # copy a run into agents/models/
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
 writes ``agents/results/<study>.md`` (one row per policy: mean ± std over episodes, and
-per model its training time) and ``agents/results/<study>_learning.png`` (EvalCallback
+per model its training time; a row of the mean ± std over seeds of the models' means) and ``agents/results/<study>_learning.png`` (EvalCallback
 returns of each seed against timesteps, their mean and spread). A GIF of the best model's
 first evaluation episode goes to ``agents/results/<study>.gif``.
 """
@@ -14,7 +15,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,13 +26,32 @@ from .evaluate import evaluate_policy_metrics
 
 ROOT = Path(__file__).resolve().parent
 MODELS, RESULTS = ROOT / "models", ROOT / "results"
-#: study name -> (env id, env kwargs, question)
+#: what a committed run directory needs (``agents.train`` writes them, evaluations under eval/)
+RUN_FILES = ("model.zip", "vecnormalize.pkl", "env.json", "train_summary.json", "eval/evaluations.npz")
+
+
+@dataclass(frozen=True)
+class Study:
+    env_id: str
+    env_kwargs: dict[str, Any]
+    question: str
+    #: env of the "thesis" row when the study's own action space has no thesis controller
+    thesis_env: tuple[str, dict[str, Any]] | None = None
+    named: tuple[str, ...] = field(default=("thesis", "zero", "random"))
+
+
+RATE = "CiliaBotRate-v0"
 STUDIES = {
-    "ppo_full_rate": ("CiliaBotRate-v0", {}, "all 9 legs actuated (target basal rates, P-law servo)"),
-    "ppo_reduced3_rate": ("CiliaBotRate-v0", {"actuated_legs": 3},
-                          "only legs 1, 5, 9 actuated, the other six passive on the basal springs"),
+    "ppo_full_rate": Study(RATE, {}, "all 9 legs actuated (target basal rates, P-law servo)"),
+    "ppo_reduced3_rate": Study(RATE, {"actuated_legs": 3},
+                               "only legs 1, 5, 9 actuated, the other six passive on the basal springs"),
+    "ppo_reduced5_rate": Study(RATE, {"actuated_legs": 5},
+                               "legs 1, 3, 5, 7, 9 actuated, the other four passive on the basal springs"),
+    "ppo_energy_rate": Study(RATE, {"ctrl_cost_weight": 0.01},
+                             "all 9 legs, reward = speed - 0.01 x actuation power"),
+    "ppo_shear": Study("CiliaBotShear-v0", {}, "internal shear densities only, no base moments",
+                       thesis_env=(RATE, {})),
 }
-NAMED = ("thesis", "zero", "random")
 COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("distance", "distance [m]", ".2f"),
            ("actuation_work", "work [J]", ".0f"), ("cost_of_transport", "CoT", ".2f"),
            ("mean_lag_deg", "mean lag [deg]", ".1f"), ("lag_spread_deg", "lag spread [deg]", ".1f"),
@@ -63,7 +86,7 @@ def learning_curves(study: str, directories: list[Path], out: Path) -> Path | No
         axes.fill_between(steps, stacked.min(axis=0), stacked.max(axis=0), color="0.8", label="min-max over seeds")
     axes.set_xlabel("training timesteps")
     axes.set_ylabel("evaluation return (deterministic)")
-    axes.set_title(f"{study}: {STUDIES[study][2]}", fontsize=9)
+    axes.set_title(f"{study}: {STUDIES[study].question}", fontsize=9)
     axes.grid(alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()
@@ -71,8 +94,22 @@ def learning_curves(study: str, directories: list[Path], out: Path) -> Path | No
     return out
 
 
+def collect_run(run_dir: Path, models: Path = MODELS) -> Path:
+    """Copy the files of an ``agents.train`` output directory that evaluation and the
+    learning curves need into ``models/<run name>/`` (default ``agents/models/``)."""
+    missing = [name for name in RUN_FILES if not (run_dir / name).is_file()]
+    if missing:
+        raise FileNotFoundError(f"{run_dir}: missing {', '.join(missing)} (is it an agents.train output directory?)")
+    target = models / run_dir.name
+    target.mkdir(parents=True, exist_ok=True)
+    for name in RUN_FILES:
+        shutil.copy2(run_dir / name, target / Path(name).name)
+    return target
+
+
 def run_study(study: str, episodes: int, seed: int) -> str:
-    env_id, env_kwargs, question = STUDIES[study]
+    definition = STUDIES[study]
+    env_id, env_kwargs, question = definition.env_id, definition.env_kwargs, definition.question
     directories = model_dirs(study)
     RESULTS.mkdir(parents=True, exist_ok=True)
     header = "| policy | " + " | ".join(label for _, label, _ in COLUMNS) + " | ended early | training |"
@@ -80,21 +117,30 @@ def run_study(study: str, episodes: int, seed: int) -> str:
              f"episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
              "|" + "---|" * (len(COLUMNS) + 3)]
     best = (-np.inf, None)
-    for policy in [str(d / "model.zip") for d in directories] + list(NAMED):
-        _, summary = evaluate_policy_metrics(env_id, env_kwargs, policy, episodes, seed)
+    seed_means: dict[str, list[float]] = {key: [] for key, _, _ in COLUMNS}
+    for policy in [str(d / "model.zip") for d in directories] + list(definition.named):
+        on_env = (env_id, env_kwargs)
+        if policy == "thesis" and definition.thesis_env is not None:
+            on_env = definition.thesis_env
+        _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
         cells = [f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS]
         training = ""
-        if policy not in NAMED:
+        if policy not in definition.named:
             directory = Path(policy).parent
             train = json.loads((directory / "train_summary.json").read_text())
             training = f"{train['num_timesteps']} steps, {train['wall_clock_seconds'] / 60:.0f} min"
             name = directory.name
+            for key in seed_means:
+                seed_means[key].append(summary[key]["mean"])
             if summary["forward_speed"]["mean"] > best[0]:
                 best = (summary["forward_speed"]["mean"], policy)
         else:
-            name = policy
+            name = policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})"
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {summary['fraction_ended_early']:.2f} | {training} |")
         print(lines[-1], flush=True)
+        if len(directories) > 1 and policy == str(directories[-1] / "model.zip"):
+            cells = [f"{np.mean(seed_means[key]):{spec}} ± {np.std(seed_means[key]):{spec}}" for key, _, spec in COLUMNS]
+            lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
     curves = learning_curves(study, directories, RESULTS / f"{study}_learning.png")
     if curves is not None:
         lines += ["", f"![learning curves]({curves.name})"]
@@ -111,7 +157,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--study", action="append", choices=sorted(STUDIES), help="default: all")
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--seed", type=int, default=100)
+    parser.add_argument("--collect", nargs="+", type=Path, metavar="RUN_DIR",
+                        help="copy these agents.train output directories into agents/models/ and stop")
     args = parser.parse_args(argv)
+    if args.collect:
+        for run_dir in args.collect:
+            print(f"{run_dir} -> {collect_run(run_dir)}")
+        return
     if args.episodes < 1:
         parser.error(f"--episodes: expected >= 1, got {args.episodes}")
     for study in args.study or sorted(STUDIES):

@@ -208,3 +208,18 @@ def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
     out = learning_curves("ppo_full_rate", directories, tmp_path / "curves.png")
     assert out is not None and out.stat().st_size > 10_000
     assert learning_curves("ppo_full_rate", [tmp_path / "missing"], tmp_path / "none.png") is None
+
+
+def test_study_collect_copies_what_evaluation_needs(tmp_path):
+    from agents.study import RUN_FILES, collect_run
+
+    run = tmp_path / "runs" / "ppo_full_rate_seed7"
+    (run / "eval").mkdir(parents=True)
+    for name in RUN_FILES:
+        (run / name).write_text(name)
+    target = collect_run(run, models=tmp_path / "models")
+    assert sorted(p.name for p in target.iterdir()) == sorted(Path(n).name for n in RUN_FILES)
+    assert (target / "evaluations.npz").read_text() == "eval/evaluations.npz"
+    (run / "vecnormalize.pkl").unlink()
+    with pytest.raises(FileNotFoundError, match="vecnormalize.pkl"):
+        collect_run(run, models=tmp_path / "other")
