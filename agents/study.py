@@ -49,8 +49,9 @@ STUDIES = {
                                "legs 1, 3, 5, 7, 9 actuated, the other four passive on the basal springs"),
     "ppo_energy_rate": Study(RATE, {"ctrl_cost_weight": 0.01},
                              "all 9 legs, reward = speed - 0.01 x actuation power"),
-    "ppo_shear": Study("CiliaBotShear-v0", {}, "internal shear densities only, no base moments",
-                       thesis_env=(RATE, {})),
+    # the fast integrator setting, as in configs/agents/ppo_shear.yaml
+    "ppo_shear": Study("CiliaBotShear-v0", {"velocity_error_time": 1.0},
+                       "internal shear densities only, no base moments", thesis_env=(RATE, {})),
 }
 COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("distance", "distance [m]", ".2f"),
            ("actuation_work", "work [J]", ".0f"), ("cost_of_transport", "CoT", ".2f"),

@@ -21,16 +21,18 @@ from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
 
 from .common import ROOT, announce_machine, command_line, header
 
-CASES = [("CiliaBotRate-v0", "thesis"), ("CiliaBotRate-v0", "random"), ("CiliaBot-v0", "zero"), ("CiliaBot-v0", "random"),
-         ("CiliaBotReduced-v0", "random"), ("CiliaBotShear-v0", "random")]
+FAST = {"velocity_error_time": 1.0}  # the env's speed-for-accuracy option (see CiliaBotEnv)
+CASES = [("CiliaBotRate-v0", "thesis", {}), ("CiliaBotRate-v0", "random", {}), ("CiliaBot-v0", "zero", {}),
+         ("CiliaBot-v0", "random", {}), ("CiliaBot-v0", "random", FAST), ("CiliaBotReduced-v0", "random", {}),
+         ("CiliaBotShear-v0", "random", {}), ("CiliaBotShear-v0", "random", FAST)]
 
 
 def make_policy(name: str, env):
     return {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": lambda e: RandomPolicy(e, seed=0)}[name](env)
 
 
-def throughput(env_id: str, policy_name: str, steps: int) -> float:
-    env = gym.make(env_id)
+def throughput(env_id: str, policy_name: str, steps: int, env_kwargs: dict) -> float:
+    env = gym.make(env_id, **env_kwargs)
     policy = make_policy(policy_name, env)
     obs, _ = env.reset(seed=0)
     start = time.perf_counter()
@@ -42,9 +44,9 @@ def throughput(env_id: str, policy_name: str, steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def throughput_two_processes(env_id: str, policy_name: str, steps: int) -> float:
+def throughput_two_processes(env_id: str, policy_name: str, steps: int, env_kwargs: dict) -> float:
     """Total env steps per second of an async vector env with 2 worker processes."""
-    vec = gym.make_vec(f"cilia_gym:{env_id}", num_envs=2, vectorization_mode="async")
+    vec = gym.make_vec(f"cilia_gym:{env_id}", num_envs=2, vectorization_mode="async", **env_kwargs)
     policy = make_policy(policy_name, gym.make(env_id))
     obs, _ = vec.reset(seed=0)
     vec.step(policy.predict(obs)[0])  # workers load the numba cache
@@ -63,14 +65,15 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     info = announce_machine()
-    throughput("CiliaBot-v0", "zero", 1)  # load the numba cache
-    lines = ["| env | policy | env steps/s, 1 process (median) | real-time factor | env steps/s, 2 processes |",
-             "|---|---|---|---|---|"]
+    throughput("CiliaBot-v0", "zero", 1, {})  # load the numba cache
+    lines = ["| env | kwargs | policy | env steps/s, 1 process (median) | real-time factor | env steps/s, 2 processes |",
+             "|---|---|---|---|---|---|"]
     print("\n".join(lines))
-    for env_id, policy in CASES:
-        rate = statistics.median(throughput(env_id, policy, args.steps) for _ in range(args.repeats))
-        rate2 = statistics.median(throughput_two_processes(env_id, policy, args.steps) for _ in range(args.repeats))
-        lines.append(f"| {env_id} | {policy} | {rate:.1f} | {rate * 0.05:.1f} | {rate2:.1f} |")
+    for env_id, policy, kwargs in CASES:
+        rate = statistics.median(throughput(env_id, policy, args.steps, kwargs) for _ in range(args.repeats))
+        rate2 = statistics.median(throughput_two_processes(env_id, policy, args.steps, kwargs)
+                                  for _ in range(args.repeats))
+        lines.append(f"| {env_id} | {kwargs or ''} | {policy} | {rate:.1f} | {rate * 0.05:.1f} | {rate2:.1f} |")
         print(lines[-1], flush=True)
     report = header("Env throughput", info, command_line()) + lines
     (ROOT / "benchmarks" / "results" / "env_throughput.md").write_text("\n".join(report) + "\n")

@@ -9,7 +9,10 @@
     ``benchmarks.thesis_speed`` part (a), timed the same way (median steady-state wall
     time, kernels compiled beforehand, a run stopped after ``--budget`` s), with the same
     body error against the rtol 1e-6 reference restricted to [0, t_final]. scipy gets no
-    contact events: the contact mode is read from the state at every evaluation.
+    contact events: the contact mode is read from the state at every evaluation, with no
+    hysteresis. The reference was computed with a contact hysteresis of 1e-8 m, the
+    default is now 1e-5 m (``benchmarks.contact_tolerance``), so radau runs twice: at the
+    default, and as ``radau-hysteresis-1e-8`` with the reference's value.
 (b) Explicit: scipy RK45 (Dormand-Prince 5(4)) from the thesis initial state over
     ``--explicit-seconds``. Its mean accepted step and the cost per simulated second give
     the wall time 50 s would take; the stiffest eigenvalue of the Jacobian at the initial
@@ -30,7 +33,10 @@ import numpy as np
 from benchmarks.common import RESULTS, announce_machine, command_line, fmt, header, log, markdown_table, write_csv
 from benchmarks.thesis_speed import DEFAULT_PAIRS, body_errors, make_scene, stats_columns, thesis_reference, timed
 
-METHODS = ("radau", "scipy-Radau", "scipy-BDF", "scipy-LSODA")
+METHODS = ("radau", "radau-hysteresis-1e-8", "scipy-Radau", "scipy-BDF", "scipy-LSODA")
+#: radau with the contact hysteresis the reference was computed with (solver.contact_tolerance
+#: 1e-8 m instead of the default 1e-5 m): separates integration error from that model change
+REFERENCE_HYSTERESIS = ("radau-hysteresis-1e-8", "radau", ["solver.contact_tolerance=1e-8"])
 THESIS_SECONDS = 50.0  # the explicit method's cost is extrapolated to the whole thesis run
 COLUMNS_A = [("method", "method"), ("rtol", "rtol"), ("atol", "atol"), ("median_wall_s", "median wall [s]"),
              ("rhs_evals", "rhs evals"), ("jac_evals", "jac evals"), ("factorizations", "LU"),
@@ -42,18 +48,19 @@ def part_a(args) -> list[dict]:
     from cilia_gym.simulate import simulate
 
     ref = thesis_reference(args.t_final)
-    scene = make_scene()
     rows = []
-    for method in args.methods:
+    for label in args.methods:
+        label, method, overrides = REFERENCE_HYSTERESIS if label == REFERENCE_HYSTERESIS[0] else (label, label, [])
+        scene = make_scene(overrides)
         simulate(scene, t_final=0.01, dt_out=0.01, method=method)  # compile in the parent; the timed children fork
         for rtol, atol in args.pairs:
             timing = timed(scene, args.t_final, rtol, atol, args, timeout=args.budget, keep_body=True, method=method)
-            row = {"part": "a", "method": method, "t_final": args.t_final, "rtol": rtol, "atol": atol,
+            row = {"part": "a", "method": label, "t_final": args.t_final, "rtol": rtol, "atol": atol,
                    **stats_columns(timing, args.t_final)}
             if ref is not None and timing.result is not None:
                 row.update(body_errors(timing.result["t"], timing.result["body"], ref))
             rows.append(row)
-            log(f"(a) {method} rtol {rtol:g} atol {atol:g}: wall {fmt(row.get('median_wall_s'))} s, "
+            log(f"(a) {label} rtol {rtol:g} atol {atol:g}: wall {fmt(row.get('median_wall_s'))} s, "
                 f"body error / distance {fmt(row.get('body_err_max_rel'))}  [{row['status']}, {row['runs']} runs]")
             if not timing.ok:
                 break  # tighter tolerances of this method cost more still

@@ -1,12 +1,13 @@
 """Accuracy of one env step under random actions (issue 4, reference case c).
 
-    python -m benchmarks.transition_error [--action-mode rate|moment] [--seconds 2] [--reference-rtol 1e-6]
+    python -m benchmarks.transition_error [--action-mode rate|moment|shear] [--seconds 2] [--reference-rtol 1e-6]
         [--max-moment 50] [--settings 1e-2:1,1e-2:0,...]
 
 The thesis robot driven by seeded random piecewise-constant actions (uniform in [-1, 1],
 held over 0.05 s: base moments |M0| <= ``--max-moment`` (default the env's 50 N m) in
 "moment" mode, target rates |omega| <=
-1 rad/s tracked by the P-law in "rate" mode). Under random base moments it is sensitive to
+1 rad/s tracked by the P-law in "rate" mode, internal shear densities |f| <= 500 N/m at
+3 points per leg in "shear" mode). Under random base moments it is sensitive to
 perturbations: two runs at different tolerances separate by ~50 % of the body excursion
 within 2 s (``benchmarks/random_moments.py``), so the error of a whole trajectory measures
 that sensitivity, not the solver. What an RL agent sees is the *transition*: from the
@@ -47,8 +48,8 @@ def make_env(action_mode: str, rtol: float, atol: float, velocity_error_time: fl
                        episode_seconds=1e6, reset_noise_scale=0.0, max_moment=max_moment)
 
 
-def actions(steps: int) -> np.ndarray:
-    return np.random.default_rng(SEED).uniform(-1.0, 1.0, size=(steps, 9))
+def actions(env: CiliaBotEnv, steps: int) -> np.ndarray:
+    return np.random.default_rng(SEED).uniform(-1.0, 1.0, size=(steps, *env.action_space.shape))
 
 
 def trajectory(env: CiliaBotEnv, steps: int) -> tuple[np.ndarray, str]:
@@ -56,7 +57,7 @@ def trajectory(env: CiliaBotEnv, steps: int) -> tuple[np.ndarray, str]:
     the end of the episode, and why it ended ("" if it ran all ``steps``)."""
     env.reset(seed=SEED)
     states = [env.get_state()["state"]]
-    for action in actions(steps):
+    for action in actions(env, steps):
         _, _, terminated, truncated, info = env.step(action)
         if terminated or truncated:
             return np.array(states), f"{info['termination_reason']} at t = {env.get_state()['time']:.2f} s"
@@ -93,7 +94,7 @@ def transition_errors(env: CiliaBotEnv, states: np.ndarray) -> dict:
     scene = env.scene
     step_size = 0.0
     start = time.perf_counter()
-    for k, action in enumerate(actions(len(states) - 1)):
+    for k, action in enumerate(actions(env, len(states) - 1)):
         env.reset(options={"state": states[k], "time": 0.05 * k, "step_size": step_size})
         env.step(action)
         snapshot = env.get_state()
@@ -112,7 +113,7 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seconds", type=float, default=2.0)
     parser.add_argument("--reference-rtol", type=float, default=1e-6)
-    parser.add_argument("--action-mode", choices=("moment", "rate"), default="rate")
+    parser.add_argument("--action-mode", choices=("moment", "rate", "shear"), default="rate")
     parser.add_argument("--max-moment", type=float, default=50.0, help="moment mode: action scale [N m]")
     parser.add_argument("--settings", default=",".join(f"{r:g}:{v:g}" for r, v in SETTINGS),
                         help="'rtol:velocity_error_time,...' to compare (rtol = atol)")

@@ -1,12 +1,14 @@
-"""Work-precision figure of the 50 s thesis run from the stored benchmark table.
+"""Work-precision figure of the thesis run from the stored benchmark tables.
 
     python -m benchmarks.work_precision
 
-Reads part (a) of ``benchmarks/results/thesis_speed.csv`` (written by
-``python -m benchmarks.thesis_speed``: median wall time and body-trajectory error against
-the rtol 1e-6 reference per (rtol, atol)) and draws
-``benchmarks/results/thesis_work_precision.png``. The cantilever's figure is drawn by
-``python -m benchmarks.cantilever``.
+Left: the 50 s run with radau at several tolerances, from part (a) of
+``benchmarks/results/thesis_speed.csv`` (``python -m benchmarks.thesis_speed``). Right: the
+first 5 s with radau, scipy's Radau, BDF and LSODA and the explicit RK45, from
+``benchmarks/results/thesis_methods.csv`` (``python -m benchmarks.thesis_methods``); methods
+that did not finish within the budget are listed in the legend, RK45 is drawn at its
+extrapolated wall time. Writes ``benchmarks/results/thesis_work_precision.png``. The
+cantilever's figure is drawn by ``python -m benchmarks.cantilever``.
 """
 
 from __future__ import annotations
@@ -20,11 +22,16 @@ from cilia_gym.plotting import subplots
 from .common import RESULTS
 
 DEFAULT = ("0.01", "0.01")  # the thesis scene's solver.rtol / solver.atol
+MARKERS = {"radau": "o-", "radau-hysteresis-1e-8": "o:", "scipy-Radau": "s-", "scipy-BDF": "^-", "scipy-LSODA": "v-"}
 
 
-def main() -> None:
-    rows = [r for r in csv.DictReader(open(RESULTS / "thesis_speed.csv")) if r["part"] == "a" and r["status"] == "ok"]
-    figure, axes = subplots(figsize=(6.5, 4.5))
+def read(name: str) -> list[dict]:
+    with open(RESULTS / name) as handle:
+        return list(csv.DictReader(handle))
+
+
+def thesis_panel(axes) -> None:
+    rows = [r for r in read("thesis_speed.csv") if r["part"] == "a" and r["status"] == "ok"]
     wall = [float(r["median_wall_s"]) for r in rows]
     for key, label, marker in (("body_err_max_rel", "max over output times", "o-"),
                                ("body_err_final_rel", "at t = 50 s", "s--")):
@@ -34,16 +41,48 @@ def main() -> None:
         below = (r["rtol"], r["atol"]) in (DEFAULT, ("0.03", "0.01"), ("0.01", "0.001"))  # the cheap points crowd: label some below
         axes.annotate(text, (w, float(r["body_err_max_rel"])), textcoords="offset points",
                       xytext=(6, -12 if below else 6), fontsize=7)
-    axes.set_xlim(1.5, 80)
-    ticks = [2, 5, 10, 20, 50]
+    axes.set_xlim(1.5, 300)
+    ticks = [2, 5, 10, 20, 50, 100, 200]
     axes.set_xticks(ticks, [str(t) for t in ticks])
     axes.xaxis.set_minor_formatter(NullFormatter())
-    axes.axhline(1e-3, color="0.5", ls=":", lw=1, label="1e-3 of the distance")
-    axes.set_xlabel("wall time for 50 s [s] (median of 5, one core)")
-    axes.set_ylabel("body position error / distance travelled")
-    axes.set_title("Thesis run (Table 4.1), radau, against the rtol 1e-6 reference; labels: rtol / atol", fontsize=9)
-    axes.grid(alpha=0.3, which="both")
-    axes.legend(fontsize=8, loc="lower left")
+    axes.set_xlabel("wall time for 50 s [s]")
+    axes.set_title("50 s thesis run, radau; labels: rtol / atol", fontsize=9)
+
+
+def methods_panel(axes) -> None:
+    rows = read("thesis_methods.csv")
+    window = None
+    for method, marker in MARKERS.items():
+        done = [r for r in rows if r["part"] == "a" and r["method"] == method and r["status"] == "ok"]
+        failed = [r for r in rows if r["part"] == "a" and r["method"] == method and r["status"] != "ok"]
+        if done:
+            window = done[0]["t_final"]
+            axes.loglog([float(r["median_wall_s"]) for r in done], [float(r["body_err_max_rel"]) for r in done],
+                        marker, label=method + (f" ({failed[0]['status']} at rtol {float(failed[0]['rtol']):g})" if failed else ""))
+            for r in done:
+                axes.annotate(f"{float(r['rtol']):g}", (float(r["median_wall_s"]), float(r["body_err_max_rel"])),
+                              textcoords="offset points", xytext=(4, 4), fontsize=6)
+        elif failed:
+            axes.plot([], [], marker, label=f"{method}: {failed[0]['status']} at rtol {float(failed[0]['rtol']):g}")
+    explicit = [r for r in rows if r["part"] == "b"]
+    if explicit and window is not None:
+        seconds = float(explicit[0]["extrapolated_wall_s"]) * float(window) / 50.0
+        axes.axvline(seconds, color="C3", ls="--", lw=1,
+                     label=f"RK45, step {float(explicit[0]['mean_step_s']):.2g} s (stability): ~{seconds:.0f} s")
+    axes.set_xlabel(f"wall time for the first {float(window or 0):g} s [s] (median)")
+    axes.set_title("first 5 s: radau vs scipy solve_ivp (same rhs, Jacobian); labels: rtol", fontsize=9)
+
+
+def main() -> None:
+    figure, (left, right) = subplots(1, 2, figsize=(12.0, 4.8))
+    thesis_panel(left)
+    methods_panel(right)
+    for axes in (left, right):
+        axes.axhline(1e-3, color="0.5", ls=":", lw=1, label="1e-3 of the distance")
+        axes.set_ylabel("body position error / distance travelled")
+        axes.grid(alpha=0.3, which="both")
+        axes.legend(fontsize=7, loc="upper right" if axes is right else "lower left")
+    figure.suptitle("Thesis robot (Table 4.1) against the rtol 1e-6 reference", fontsize=10)
     figure.tight_layout()
     figure.savefig(RESULTS / "thesis_work_precision.png", dpi=120)
     print(f"wrote {RESULTS / 'thesis_work_precision.png'}")

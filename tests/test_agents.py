@@ -70,6 +70,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "ppo_full_moment": ("CiliaBot-v0", 9), "ppo_full_rate": ("CiliaBotRate-v0", 9),
         "ppo_reduced3_rate": ("CiliaBotRate-v0", 3), "ppo_reduced3_moment": ("CiliaBotReduced-v0", 3),
         "ppo_energy_rate": ("CiliaBotRate-v0", 9), "ppo_shear": ("CiliaBotShear-v0", 27),
+        "ppo_reduced5_rate": ("CiliaBotRate-v0", 5),
     }
     assert sorted(path.stem for path in AGENT_CONFIGS) == sorted(expected)
     for path in AGENT_CONFIGS:
@@ -81,6 +82,8 @@ def test_agent_configs_build_the_intended_ppo_models():
         assert np.allclose(model.policy.log_std.detach().numpy(), -1.0)
         assert hp.normalize_kwargs == {"gamma": 0.99}
         env.close()
+    for name in ("ppo_full_moment", "ppo_reduced3_moment", "ppo_shear"):  # the fast setting, as documented
+        assert train.load_hyperparams(AGENT_CONFIG_DIR / f"{name}.yaml").env_kwargs["velocity_error_time"] == 1.0
     energy = train.load_hyperparams(AGENT_CONFIG_DIR / "ppo_energy_rate.yaml")
     assert 0.005 <= energy.env_kwargs["ctrl_cost_weight"] <= 0.01
 

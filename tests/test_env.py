@@ -72,6 +72,8 @@ def test_bad_actions_raise_and_out_of_range_is_clipped():
         gym.make("CiliaBot-v0", action_mode="torque")
     with pytest.raises(ValueError, match="actuated_legs"):
         gym.make("CiliaBot-v0", actuated_legs=[0, 0])
+    with pytest.raises(ValueError, match="velocity_error_time"):
+        gym.make("CiliaBot-v0", velocity_error_time=-1.0)
 
 
 def test_snapshot_restores_the_episode_exactly():
@@ -205,7 +207,7 @@ def test_sampled_p_law_at_its_default_gain_stays_bounded_in_moment_mode():
     done = False
     while not done:
         obs, reward, terminated, truncated, info = env.step(policy.predict(obs)[0])
-        # at K = 2 N m s the basal rates reach the 100 rad/s clip within 1 s and |V| 0.03
+        # at K = 1 N m s the basal rates reach the 100 rad/s clip within 0.5 s and |V| ~1
         assert info["max_abs_V"] < 1e-3 and np.all(np.abs(obs[18:27]) < 20.0)
         done = terminated or truncated
     assert info["termination_reason"] == "time limit"

@@ -96,15 +96,16 @@ class CiliaBotEnv(gym.Env, EzPickle):
         scene's own tolerance).
     max_body_penetration: depth of the body corner in the terrain that ends the episode [m].
     work_samples: dense-output samples per control step for the work estimate.
-    velocity_error_time: scales the integrator's velocity error estimate by h / T (T in
-        s; 0 = off). Step changes of base moments or shear excite the highest bending
-        modes of the discretisation (thousands of rad/s, almost undamped); without the P-law's
-        damping, resolving them costs ~200-400 integrator steps per control step. With
-        T = 1 (default for "moment" and "shear"; off for "rate") Radau's L-stability damps
-        them instead: 1,076 instead of 13,523 integrator steps for 2 s of random moments
-        (benchmarks/random_moments.py). Trajectory accuracy under such forcing is not yet
-        quantified (the randomly forced robot is sensitive to perturbations: runs at
-        different tolerances separate within 2 s); see README.
+    velocity_error_time: a speed-for-accuracy option (default 0 = off): scales the
+        integrator's velocity error estimate by h / T (T in s). Step changes of base
+        moments or shear excite the highest bending modes of the discretisation
+        (thousands of rad/s, almost undamped); without the P-law's damping, resolving
+        them costs hundreds of integrator steps per control step. With T = 1 Radau's
+        L-stability damps them instead, 5-6x faster under random moments or shear, but
+        one env step is then less accurate (``python -m benchmarks.transition_error``,
+        random actions, rtol = atol = 1e-2; max body error over 40 steps relative to the
+        step's median motion): moments |M0| <= 10 N m 2.8 % with T = 1 against 0.07 %
+        with T = 0; shear 14 % against 0.3 %. Rate mode gains nothing from it.
     render_mode: None, "rgb_array" or "human".
     """
 
@@ -130,7 +131,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         atol: float | None = None,
         max_body_penetration: float = 0.2,
         work_samples: int = 5,
-        velocity_error_time: float | None = None,
+        velocity_error_time: float = 0.0,
         render_mode: str | None = None,
     ):
         EzPickle.__init__(
@@ -162,8 +163,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
         self.atol = float(atol if atol is not None else base.solver.atol)
         self.max_body_penetration = float(max_body_penetration)
         self.work_samples = max(2, int(work_samples))
-        if velocity_error_time is None:
-            velocity_error_time = 0.0 if action_mode == "rate" else 1.0
+        if not (np.isfinite(velocity_error_time) and velocity_error_time >= 0.0):
+            raise ValueError(f"velocity_error_time: expected a finite value >= 0 (s, 0 = off), got {velocity_error_time}")
         self.velocity_error_time = float(velocity_error_time)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.control_dt))}

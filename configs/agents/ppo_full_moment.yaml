@@ -7,6 +7,10 @@
 # rl-zoo3 format: python -m rl_zoo3.train --algo ppo --env CiliaBot-v0 --gym-packages cilia_gym -conf <this file>
 CiliaBot-v0:
   n_timesteps: !!float 1e5
+  # The fast integrator setting (see the README's transition-error tables: one step's
+  # body error up to ~3 % (moments) / ~14 % (shear) of its motion instead of <= 0.3 %)
+  env_kwargs:
+    velocity_error_time: 1.0
   n_envs: 2
   policy: 'MlpPolicy'
   normalize: true
