@@ -13,13 +13,14 @@
     hysteresis. The reference was computed with a contact hysteresis of 1e-8 m, the
     default is now 1e-5 m (``benchmarks.contact_tolerance``), so radau runs twice: at the
     default, and as ``radau-hysteresis-1e-8`` with the reference's value.
-(b) Explicit: scipy RK45 (Dormand-Prince 5(4)) from the thesis initial state over
-    ``--explicit-seconds``. Its mean accepted step and the cost per simulated second give
-    the wall time 50 s would take; the stiffest eigenvalue of the Jacobian at the initial
-    state, |lambda|_max, is what limits the step (an explicit method is stable only for
-    h |lambda| below ~3).
+(b) Explicit: scipy RK45 (Dormand-Prince 5(4), ``solver.method=scipy-RK45``) from the
+    thesis initial state over ``--explicit-seconds``: its mean accepted step and the cost
+    per simulated second give the wall time 50 s would take; the stiffest eigenvalue of
+    the Jacobian at the initial state, |lambda|_max, is what limits the step (an explicit
+    method is stable only for h |lambda| below ~3). And the whole 2 s cantilever drop,
+    whose stiffness RK45 can afford, with its tip error.
 
-Writes ``benchmarks/results/thesis_methods.{md,csv}``; ``python -m benchmarks.work_precision``
+Writes ``benchmarks/results/thesis_methods.{md,csv}`` (a) and ``explicit_methods.{md,csv}`` (b); ``python -m benchmarks.work_precision``
 draws these rows with the radau rows of ``thesis_speed.csv``.
 """
 
@@ -67,16 +68,26 @@ def part_a(args) -> list[dict]:
     return rows
 
 
+def stiffest_eigenvalue(scene) -> float:
+    """|lambda|_max of the first-order system's Jacobian at the initial state [1/s]."""
+    from cilia_gym.system import dense_jacobian
+
+    return float(np.max(np.abs(np.linalg.eigvals(dense_jacobian(scene.model, scene.inputs, scene.y0)))))
+
+
 def part_b(args) -> list[dict]:
-    """RK45 over a short window: step size, stiffness and the extrapolated 50 s cost."""
+    """RK45 on the thesis robot over a short window (step size, extrapolated 50 s cost) and
+    on the whole 2 s cantilever drop (tip error against its rtol 1e-9 reference)."""
     from scipy.integrate import solve_ivp
 
-    from cilia_gym.system import dense_jacobian, rhs
+    from benchmarks import cantilever
+    from benchmarks.reference import load
+    from cilia_gym.system import rhs
 
     scene = make_scene()
     model, inputs, y0 = scene.model, scene.inputs, scene.y0
     rhs(model, inputs, y0)  # compile
-    stiffest = float(np.max(np.abs(np.linalg.eigvals(dense_jacobian(model, inputs, y0)))))
+    stiffest = stiffest_eigenvalue(scene)
     rows = []
     for rtol in args.explicit_rtols:
         start = time.perf_counter()
@@ -85,41 +96,62 @@ def part_b(args) -> list[dict]:
         wall = time.perf_counter() - start
         steps = len(sol.t) - 1
         mean_step = args.explicit_seconds / steps
-        rows.append({"part": "b", "method": "scipy-RK45", "rtol": rtol, "atol": rtol * 1e-3,
-                     "window_s": args.explicit_seconds, "status": "ok" if sol.success else sol.message,
+        rows.append({"part": "b", "scene": "thesis", "method": "scipy-RK45", "rtol": rtol, "atol": rtol * 1e-3,
+                     "simulated_s": args.explicit_seconds, "status": "ok" if sol.success else sol.message,
                      "steps": steps, "rhs_evals": int(sol.nfev), "wall_s": wall, "mean_step_s": mean_step,
                      "stiffest_eigenvalue": stiffest, "h_times_lambda": mean_step * stiffest,
                      "extrapolated_wall_s": wall * THESIS_SECONDS / args.explicit_seconds})
-        log(f"(b) RK45 rtol {rtol:g}: {steps} steps in {wall:.2f} s over {args.explicit_seconds:g} s, mean step "
+        log(f"(b) thesis RK45 rtol {rtol:g}: {steps} steps in {wall:.2f} s over {args.explicit_seconds:g} s, mean step "
             f"{mean_step:.2e} s, h |lambda|max = {mean_step * stiffest:.2f}, {THESIS_SECONDS:g} s would take "
             f"~{rows[-1]['extrapolated_wall_s']:.0f} s")
+    drop = cantilever.scene_for(cantilever.BASE_NODES)
+    ref_tip = load(cantilever.SCENE, cantilever.T_FINAL, cantilever.BASE_REF_RTOL)["tip"]
+    stiffest = stiffest_eigenvalue(drop)
+    for rtol in args.explicit_rtols:
+        row = cantilever.time_case(drop, "scipy-RK45", rtol, ref_tip, args)
+        rows.append({"part": "b", "scene": cantilever.SCENE, "simulated_s": cantilever.T_FINAL,
+                     "stiffest_eigenvalue": stiffest, "wall_s": row.get("median_wall_s"),
+                     "mean_step_s": cantilever.T_FINAL / (row["rhs_evals"] / 6) if row.get("rhs_evals") else None,
+                     **{k: row.get(k) for k in ("method", "rtol", "atol", "rhs_evals", "tip_error", "runs", "status")}})
+        if rows[-1]["mean_step_s"]:
+            rows[-1]["h_times_lambda"] = rows[-1]["mean_step_s"] * stiffest
+        log(f"(b) cantilever RK45 rtol {rtol:g}: wall {fmt(rows[-1]['wall_s'])} s, tip error "
+            f"{fmt(rows[-1].get('tip_error'))} m [{rows[-1]['status']}]")
     return rows
 
 
-COLUMNS_B = [("rtol", "rtol"), ("atol", "atol"), ("window_s", "window [s]"), ("steps", "steps"),
+COLUMNS_B = [("scene", "scene"), ("rtol", "rtol"), ("atol", "atol"), ("simulated_s", "simulated [s]"),
              ("rhs_evals", "rhs evals"), ("wall_s", "wall [s]"), ("mean_step_s", "mean step [s]"),
              ("stiffest_eigenvalue", "abs(lambda) max [1/s]"), ("h_times_lambda", "h abs(lambda) max"),
-             ("extrapolated_wall_s", "extrapolated wall for 50 s [s]"), ("status", "status")]
+             ("extrapolated_wall_s", "extrapolated wall for 50 s [s]"), ("tip_error", "max tip error [m]"),
+             ("status", "status")]
 
 
 def write_report(args, info, rows_a, rows_b) -> None:
-    lines = header("Thesis run: scipy's implicit methods and an explicit one", info, command_line())
-    if rows_a:
-        lines += [f"## (a) radau and scipy solve_ivp, first {args.t_final:g} s of the thesis run", "",
-                  "Same numba rhs and dense Jacobian as radau; error against the rtol 1e-6 reference of "
-                  "`benchmarks.thesis_speed`, restricted to the same window, relative to the distance travelled in it. A method's tighter tolerances are "
-                  f"skipped once one fails or exceeds the {args.budget:g} s budget. scipy reports no accepted or "
-                  "rejected step counts.", ""]
-        lines += markdown_table(rows_a, COLUMNS_A) + [""]
-    if rows_b:
-        lines += [f"## (b) Explicit: scipy RK45 over the first {args.explicit_seconds:g} s", "",
-                  "Extrapolated wall = window wall x 50 s / window (the stiffness does not decay: the P-law and "
-                  "the penalty terms stay).", ""]
-        lines += markdown_table(rows_b, COLUMNS_B) + [""]
+    """Part (a) to ``thesis_methods.{md,csv}``, part (b) to ``explicit_methods.{md,csv}``."""
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "thesis_methods.md").write_text("\n".join(lines))
-    write_csv(rows_a + rows_b, RESULTS / "thesis_methods.csv")
-    log(f"wrote {RESULTS / 'thesis_methods.md'}")
+    if rows_a:
+        lines = header("Thesis run: radau against scipy's implicit methods", info, command_line())
+        lines += [f"## radau and scipy solve_ivp, first {args.t_final:g} s of the thesis run", "",
+                  "Same numba rhs and dense Jacobian as radau; error against the rtol 1e-6 reference of "
+                  "`benchmarks.thesis_speed`, restricted to the same window, relative to the distance travelled "
+                  "in it. A method's tighter tolerances are skipped once one fails or exceeds the "
+                  f"{args.budget:g} s budget (a row with an error but no median: the first run finished, a later "
+                  "one exceeded the budget). scipy reports no accepted or rejected step counts.", ""]
+        (RESULTS / "thesis_methods.md").write_text("\n".join(lines + markdown_table(rows_a, COLUMNS_A) + [""]))
+        write_csv(rows_a, RESULTS / "thesis_methods.csv")
+        log(f"wrote {RESULTS / 'thesis_methods.md'}")
+    if rows_b:
+        lines = header("An explicit method (scipy RK45) on the thesis robot and the cantilever", info, command_line())
+        lines += [f"Thesis robot: the first {args.explicit_seconds:g} s, extrapolated wall = window wall x 50 s / "
+                  "window (the stiffness does not decay: the P-law stays). Cantilever drop (n = 5): the whole 2 s, "
+                  "median wall of up to 3 runs, max tip error against the rtol 1e-9 reference; its mean step is "
+                  "estimated as 2 s / (rhs evals / 6) (RK45 evaluates 6 times per step). abs(lambda) max: the "
+                  "Jacobian's largest eigenvalue modulus at the initial state; RK45 is stable for h abs(lambda) "
+                  "up to ~3.3 on the negative real axis.", ""]
+        (RESULTS / "explicit_methods.md").write_text("\n".join(lines + markdown_table(rows_b, COLUMNS_B) + [""]))
+        write_csv(rows_b, RESULTS / "explicit_methods.csv")
+        log(f"wrote {RESULTS / 'explicit_methods.md'}")
 
 
 def main(argv=None) -> None:
@@ -132,7 +164,7 @@ def main(argv=None) -> None:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--long-run", type=float, default=30.0, help="runs longer than this [s] end a series after one")
     p.add_argument("--explicit-seconds", type=float, default=0.02)
-    p.add_argument("--explicit-rtols", type=float, nargs="+", default=[1e-2, 1e-4])
+    p.add_argument("--explicit-rtols", type=float, nargs="+", default=[1e-2, 1e-4, 1e-6])
     p.add_argument("--parts", default="a,b")
     args = p.parse_args(argv)
     if args.repeats < 1 or args.budget <= 0 or args.explicit_seconds <= 0:

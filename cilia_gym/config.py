@@ -259,7 +259,7 @@ class SolverConfig(_Section):
     """Time integration (``solver``)."""
     KEY: ClassVar[str] = "solver"
     method: str = _param("radau", "—", "—", "Integrator",
-                         choices=("radau", "scipy-Radau", "scipy-BDF", "scipy-LSODA"))
+                         choices=("radau", "scipy-Radau", "scipy-BDF", "scipy-LSODA", "scipy-RK45"))
     rtol: float = _param(1e-4, "—", "—", "Relative tolerance", UNIT_OPEN)
     atol: float = _param(1e-7, "—", "—", "Absolute tolerance", POSITIVE)
     t_final: float = _param(50.0, "s", "t_f", "Integration time", POSITIVE)

@@ -14,7 +14,10 @@ from .radau import RadauSolver, SolverStats
 from .scene import Scene, basal_angles, build_scene, inextensibility_measure, max_local_stretch, tip_positions
 from .system import dense_jacobian, rhs
 
-SCIPY_METHODS = {"scipy-Radau": "Radau", "scipy-BDF": "BDF", "scipy-LSODA": "LSODA"}
+SCIPY_METHODS = {"scipy-Radau": "Radau", "scipy-BDF": "BDF", "scipy-LSODA": "LSODA", "scipy-RK45": "RK45"}
+#: explicit: no Jacobian, and a step bounded by stability (~3 / |lambda|max; the P-law's
+#: ~2.5e7 1/s on the thesis robot), for comparisons only
+EXPLICIT_METHODS = ("scipy-RK45",)
 
 
 @dataclass
@@ -189,7 +192,7 @@ def simulate(
             t_eval=times,
             rtol=solver.rtol,
             atol=solver.atol,
-            jac=lambda t, y: dense_jacobian(model, inputs, y),
+            **({} if solver.method in EXPLICIT_METHODS else {"jac": lambda t, y: dense_jacobian(model, inputs, y)}),
         )
         if not sol.success:
             from .radau import SimulationDiverged
