@@ -4,10 +4,10 @@
 
 Left: the 50 s run with radau at several tolerances, from part (a) of
 ``benchmarks/results/thesis_speed.csv`` (``python -m benchmarks.thesis_speed``). Right: the
-first 5 s with radau, scipy's Radau, BDF and LSODA and the explicit RK45, from
+first 5 s with radau, scipy's Radau, BDF and LSODA, from
 ``benchmarks/results/thesis_methods.csv`` (``python -m benchmarks.thesis_methods``); methods
-that did not finish within the budget are listed in the legend, RK45 is drawn at its
-extrapolated wall time. Writes ``benchmarks/results/thesis_work_precision.png``. The
+that did not finish within the budget are listed in the legend, and the explicit RK45 of
+``explicit_methods.csv`` is a note (its extrapolated wall time is far off the chart). Writes ``benchmarks/results/thesis_work_precision.png``. The
 cantilever's figure is drawn by ``python -m benchmarks.cantilever``.
 """
 
@@ -41,8 +41,8 @@ def thesis_panel(axes) -> None:
         below = (r["rtol"], r["atol"]) in (DEFAULT, ("0.03", "0.01"), ("0.01", "0.001"))  # the cheap points crowd: label some below
         axes.annotate(text, (w, float(r["body_err_max_rel"])), textcoords="offset points",
                       xytext=(6, -12 if below else 6), fontsize=7)
-    axes.set_xlim(1.5, 300)
-    ticks = [2, 5, 10, 20, 50, 100, 200]
+    axes.set_xlim(1.5, 80)
+    ticks = [2, 5, 10, 20, 50]
     axes.set_xticks(ticks, [str(t) for t in ticks])
     axes.xaxis.set_minor_formatter(NullFormatter())
     axes.set_xlabel("wall time for 50 s [s]")
@@ -60,17 +60,20 @@ def methods_panel(axes) -> None:
             axes.loglog([float(r["median_wall_s"]) for r in done], [float(r["body_err_max_rel"]) for r in done],
                         marker, label=method + (f" ({failed[0]['status']} at rtol {float(failed[0]['rtol']):g})" if failed else ""))
             for r in done:
-                axes.annotate(f"{float(r['rtol']):g}", (float(r["median_wall_s"]), float(r["body_err_max_rel"])),
-                              textcoords="offset points", xytext=(4, 4), fontsize=6)
+                below = method == "radau-hysteresis-1e-8"  # coincides with radau at loose tolerances
+                axes.annotate(f"{float(r['rtol']):g}/{float(r['atol']):g}",
+                              (float(r["median_wall_s"]), float(r["body_err_max_rel"])),
+                              textcoords="offset points", xytext=(4, -10 if below else 5), fontsize=6)
         elif failed:
             axes.plot([], [], marker, label=f"{method}: {failed[0]['status']} at rtol {float(failed[0]['rtol']):g}")
-    explicit = [r for r in rows if r["part"] == "b"]
-    if explicit and window is not None:
-        seconds = float(explicit[0]["extrapolated_wall_s"]) * float(window) / 50.0
-        axes.axvline(seconds, color="C3", ls="--", lw=1,
-                     label=f"RK45, step {float(explicit[0]['mean_step_s']):.2g} s (stability): ~{seconds:.0f} s")
+    explicit = [r for r in read("explicit_methods.csv") if r["scene"] == "thesis"]
+    if explicit and window is not None:  # far off the chart: a note, not a point
+        seconds = sorted(float(r["extrapolated_wall_s"]) for r in explicit)[len(explicit) // 2] * float(window) / 50.0
+        axes.text(0.02, 0.03, f"explicit RK45: step {float(explicit[0]['mean_step_s']):.2g} s at every rtol "
+                  f"(stability),\n~{seconds:.2g} s for these {float(window):g} s (extrapolated), off the chart",
+                  transform=axes.transAxes, fontsize=7, color="C3")
     axes.set_xlabel(f"wall time for the first {float(window or 0):g} s [s] (median)")
-    axes.set_title("first 5 s: radau vs scipy solve_ivp (same rhs, Jacobian); labels: rtol", fontsize=9)
+    axes.set_title("first 5 s: radau vs scipy solve_ivp (same rhs, Jacobian); labels: rtol/atol", fontsize=9)
 
 
 def main() -> None:
