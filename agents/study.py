@@ -2,6 +2,7 @@
 
     python -m agents.study [--study NAME ...] [--episodes 3] [--seed 100]
     python -m agents.study --collect runs/agents/ppo_full_rate_seed1 ...   # copy a run into agents/models/
+    python -m agents.study --springs    # thesis controller on k legs against basal spring stiffness
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from .evaluate import evaluate_policy_metrics
+from .metrics import circular_mean_deg, circular_spread_deg
 
 ROOT = Path(__file__).resolve().parent
 MODELS, RESULTS = ROOT / "models", ROOT / "results"
@@ -95,6 +97,16 @@ def learning_curves(study: str, directories: list[Path], out: Path) -> Path | No
     return out
 
 
+def mean_over_seeds(key: str, values: list[float]) -> float:
+    """Mean of the seeds' values; circular for the mean phase lag (an angle)."""
+    return circular_mean_deg(values) if key == "mean_lag_deg" else float(np.mean(values))
+
+
+def spread_over_seeds(key: str, values: list[float]) -> float:
+    """Standard deviation over seeds; circular spread for the mean phase lag."""
+    return circular_spread_deg(values) if key == "mean_lag_deg" else float(np.std(values))
+
+
 def collect_run(run_dir: Path, models: Path = MODELS) -> Path:
     """Copy the files of an ``agents.train`` output directory that evaluation and the
     learning curves need into ``models/<run name>/`` (default ``agents/models/``)."""
@@ -140,7 +152,8 @@ def run_study(study: str, episodes: int, seed: int) -> str:
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {summary['fraction_ended_early']:.2f} | {training} |")
         print(lines[-1], flush=True)
         if len(directories) > 1 and policy == str(directories[-1] / "model.zip"):
-            cells = [f"{np.mean(seed_means[key]):{spec}} ± {np.std(seed_means[key]):{spec}}" for key, _, spec in COLUMNS]
+            cells = [f"{mean_over_seeds(key, seed_means[key]):{spec}} ± {spread_over_seeds(key, seed_means[key]):{spec}}"
+                     for key, _, spec in COLUMNS]
             lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
     curves = learning_curves(study, directories, RESULTS / f"{study}_learning.png")
     if curves is not None:
@@ -153,6 +166,31 @@ def run_study(study: str, episodes: int, seed: int) -> str:
     return text
 
 
+#: (actuated legs, spring constant alpha = beta [N/m]) of the spring-stiffness study
+SPRING_CASES = [(k, stiffness) for k in (3, 5, 9) for stiffness in (50.0, 500.0, 5000.0)]
+
+
+def spring_study(episodes: int, seed: int) -> str:
+    """The thesis controller (rate mode) on k evenly spaced legs, the others passive, with
+    both basal spring constants (leg-leg alpha, leg-body beta; thesis 500 N/m) scaled
+    together: how much coordination do the springs carry? ``agents/results/springs.md``."""
+    header = "| actuated legs | alpha = beta [N/m] | " + " | ".join(label for _, label, _ in COLUMNS) + " | ended early |"
+    lines = ["## Basal spring stiffness: the thesis controller on k of 9 legs", "",
+             f"`{RATE}` with `actuated_legs` = k and `config_overrides` = {{springs.alpha, springs.beta}}, "
+             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
+             "|" + "---|" * (len(COLUMNS) + 3)]
+    for legs, stiffness in SPRING_CASES:
+        env_kwargs = {"actuated_legs": legs, "config_overrides": {"springs.alpha": stiffness, "springs.beta": stiffness}}
+        _, summary = evaluate_policy_metrics(RATE, env_kwargs, "thesis", episodes, seed)
+        cells = [f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS]
+        lines.append(f"| {legs} | {stiffness:g} | " + " | ".join(cells) + f" | {summary['fraction_ended_early']:.2f} |")
+        print(lines[-1], flush=True)
+    text = "\n".join(lines) + "\n"
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "springs.md").write_text(text)
+    return text
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.study", description=__doc__.split("\n")[0])
     parser.add_argument("--study", action="append", choices=sorted(STUDIES), help="default: all")
@@ -160,7 +198,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=100)
     parser.add_argument("--collect", nargs="+", type=Path, metavar="RUN_DIR",
                         help="copy these agents.train output directories into agents/models/ and stop")
+    parser.add_argument("--springs", action="store_true", help="run the spring-stiffness study and stop")
     args = parser.parse_args(argv)
+    if args.springs:
+        print(spring_study(args.episodes, args.seed))
+        return
     if args.collect:
         for run_dir in args.collect:
             print(f"{run_dir} -> {collect_run(run_dir)}")

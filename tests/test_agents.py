@@ -226,3 +226,12 @@ def test_study_collect_copies_what_evaluation_needs(tmp_path):
     (run / "vecnormalize.pkl").unlink()
     with pytest.raises(FileNotFoundError, match="vecnormalize.pkl"):
         collect_run(run, models=tmp_path / "other")
+
+
+def test_study_averages_phase_lags_over_seeds_on_the_circle():
+    from agents.study import mean_over_seeds, spread_over_seeds
+
+    assert abs(abs(mean_over_seeds("mean_lag_deg", [170.0, -170.0])) - 180.0) < 1e-9  # not 0
+    assert spread_over_seeds("mean_lag_deg", [90.0, 90.0]) < 1e-6
+    assert mean_over_seeds("forward_speed", [0.1, 0.3]) == pytest.approx(0.2)
+    assert spread_over_seeds("forward_speed", [0.1, 0.3]) == pytest.approx(0.1)

@@ -211,3 +211,11 @@ def test_sampled_p_law_at_its_default_gain_stays_bounded_in_moment_mode():
         assert info["max_abs_V"] < 1e-3 and np.all(np.abs(obs[18:27]) < 20.0)
         done = terminated or truncated
     assert info["termination_reason"] == "time limit"
+
+
+def test_config_overrides_name_a_variant_of_the_robot():
+    env = gym.make("CiliaBotRate-v0", config_overrides={"springs.alpha": 50.0, "springs.beta": 5000.0}).unwrapped
+    assert (env.scene.config.springs.alpha, env.scene.config.springs.beta) == (50.0, 5000.0)
+    assert env.scene.config.robot.legs == 9  # the rest is still the thesis robot
+    with pytest.raises(ValueError, match="springs.alphaa"):
+        gym.make("CiliaBotRate-v0", config_overrides={"springs.alphaa": 50.0})

@@ -107,6 +107,9 @@ class CiliaBotEnv(gym.Env, EzPickle):
         step's median motion): moments |M0| <= 10 N m 2.8 % with T = 1 against 0.07 %
         with T = 0; shear 14 % against 0.3 %. Rate mode gains nothing from it.
     render_mode: None, "rgb_array" or "human".
+    config_overrides: dotted config keys applied to ``config``, e.g.
+        ``{"springs.alpha": 50.0}`` (JSON-friendly, so training and evaluation files can
+        name a variant of the thesis robot).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
@@ -133,11 +136,13 @@ class CiliaBotEnv(gym.Env, EzPickle):
         work_samples: int = 5,
         velocity_error_time: float = 0.0,
         render_mode: str | None = None,
+        config_overrides: dict[str, Any] | None = None,
     ):
         EzPickle.__init__(
             self, config, action_mode, actuated_legs, control_dt, episode_seconds, max_moment, max_shear,
             max_rate, shear_nodes, forward_reward_weight, ctrl_cost_weight, include_tips, include_contacts,
             reset_noise_scale, rtol, atol, max_body_penetration, work_samples, velocity_error_time, render_mode,
+            config_overrides,
         )
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode: expected one of {ACTION_MODES}, got {action_mode!r}")
@@ -145,7 +150,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
             raise ValueError(f"control_dt: expected 0 < control_dt <= episode_seconds, got {control_dt}, {episode_seconds}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        base = config if isinstance(config, SceneConfig) else load_config(config)
+        base = load_config(config, config_overrides)
         if base.body.mode != "free" or base.leg.base != "springs":
             raise ValueError("config: CiliaBot needs spring-mounted legs and a free body (body.mode: free)")
         self.scene: Scene = build_scene(base.override({"controller.mode": "p_law" if action_mode == "rate" else "none"}))
