@@ -65,6 +65,19 @@ def model_dirs(study: str) -> list[Path]:
     return sorted(path for path in MODELS.glob(f"{study}_seed*") if (path / "model.zip").is_file())
 
 
+def common_evaluations(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """Timesteps at which every seed was evaluated, and each seed's returns there (seeds,
+    timesteps). Runs may use different evaluation frequencies or lengths; without shared
+    timesteps the returns are interpolated onto the first seed's steps in the common range."""
+    shared = sorted(set.intersection(*(set(steps.tolist()) for _, steps, _ in curves)))
+    if shared:
+        steps = np.array(shared)
+    else:
+        low, high = max(c[1][0] for c in curves), min(c[1][-1] for c in curves)
+        steps = curves[0][1][(curves[0][1] >= low) & (curves[0][1] <= high)]
+    return steps, np.array([np.interp(steps, seed_steps, returns) for _, seed_steps, returns in curves])
+
+
 def learning_curves(study: str, directories: list[Path], out: Path) -> Path | None:
     """PNG ``out`` of the EvalCallback mean return against timesteps, per seed, with the
     mean and min-max band over seeds; None when no directory holds ``evaluations.npz``."""
@@ -81,10 +94,8 @@ def learning_curves(study: str, directories: list[Path], out: Path) -> Path | No
     figure, axes = subplots(figsize=(7.0, 4.5))
     for name, steps, returns in curves:
         axes.plot(steps, returns, lw=1, alpha=0.6, label=name)
-    length = min(len(c[1]) for c in curves)
     if len(curves) > 1:
-        stacked = np.array([c[2][:length] for c in curves])
-        steps = curves[0][1][:length]
+        steps, stacked = common_evaluations(curves)
         axes.plot(steps, stacked.mean(axis=0), "k", lw=2, label="mean over seeds")
         axes.fill_between(steps, stacked.min(axis=0), stacked.max(axis=0), color="0.8", label="min-max over seeds")
     axes.set_xlabel("training timesteps")

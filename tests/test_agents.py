@@ -235,3 +235,13 @@ def test_study_averages_phase_lags_over_seeds_on_the_circle():
     assert spread_over_seeds("mean_lag_deg", [90.0, 90.0]) < 1e-6
     assert mean_over_seeds("forward_speed", [0.1, 0.3]) == pytest.approx(0.2)
     assert spread_over_seeds("forward_speed", [0.1, 0.3]) == pytest.approx(0.1)
+
+
+def test_study_mean_curve_uses_the_timesteps_all_seeds_share():
+    from agents.study import common_evaluations
+
+    coarse = ("seed0", np.array([10, 20, 30]), np.array([1.0, 2.0, 3.0]))
+    fine = ("seed1", np.array([5, 10, 15, 20, 25, 30]), np.array([0.0, 10.0, 0.0, 20.0, 0.0, 30.0]))
+    steps, returns = common_evaluations([coarse, fine])
+    assert steps.tolist() == [10, 20, 30]
+    assert returns.tolist() == [[1.0, 2.0, 3.0], [10.0, 20.0, 30.0]]
