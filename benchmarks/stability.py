@@ -103,7 +103,8 @@ class Case:
     value: Any = None  # swept value (for the table)
     direction: str = ""  # "up" / "down" for sweeps (a sweep stops at its first failure)
     sample_dt: float = 1e-3  # spacing of the diagnostic samples [s]
-    velocity_error_time: float = 0.0  # as RadauSolver; the env uses 1.0 for moments/shear
+    # as RadauSolver; the moment/shear cases use 1.0 (the env's fast option, its default when the sweep ran)
+    velocity_error_time: float = 0.0
     wall_limit: float | None = None  # overrides the suite's limit (expensive sizes)
     note: str = ""
 
