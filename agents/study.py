@@ -7,9 +7,10 @@
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
 writes ``agents/results/<study>.md`` (one row per policy: mean ± std over episodes, and
-per model its training time; a row of the mean ± std over seeds of the models' means) and ``agents/results/<study>_learning.png`` (EvalCallback
-returns of each seed against timesteps, their mean and spread). A GIF of the best model's
-first evaluation episode goes to ``agents/results/<study>.gif``.
+per model its training time; a row of the mean ± std over seeds of the models' means)
+and ``agents/results/<study>_learning.png`` (EvalCallback returns of each seed against
+timesteps, their mean and spread). A GIF of the best model's first evaluation episode
+goes to ``agents/results/<study>.gif``.
 """
 
 from __future__ import annotations
