@@ -101,7 +101,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         moments or shear excite the highest bending modes of the discretisation
         (thousands of rad/s, almost undamped); without the P-law's damping, resolving
         them costs hundreds of integrator steps per control step. With T = 1 Radau's
-        L-stability damps them instead, 5-6x faster under random moments or shear, but
+        L-stability damps them instead, 5-7x faster under random moments or shear, but
         one env step is then less accurate (``python -m benchmarks.transition_error``,
         random actions, rtol = atol = 1e-2; max body error over 40 steps relative to the
         step's median motion): moments |M0| <= 10 N m 2.8 % with T = 1 against 0.07 %
