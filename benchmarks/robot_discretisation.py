@@ -37,11 +37,11 @@ def run(nodes: int, t_final: float, rtol: float) -> dict:
             "unknowns": result.y.shape[1]}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--t-final", type=float, default=5.0)
     parser.add_argument("--rtol", type=float, default=1e-5)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     info = announce_machine()
     finest = run(FINEST, args.t_final, args.rtol)
     distance = abs(finest["body"][-1, 1] - finest["body"][0, 1])

@@ -1,19 +1,29 @@
 """Work-precision figure of the thesis run from the stored benchmark tables.
 
-    python -m benchmarks.work_precision
+    python -m benchmarks.work_precision            # redraw from the stored tables (seconds)
+    python -m benchmarks.work_precision --rerun    # re-measure every table first (hours)
 
 Left: the 50 s run with radau at several tolerances, from part (a) of
 ``benchmarks/results/thesis_speed.csv`` (``python -m benchmarks.thesis_speed``). Right: the
 first 5 s with radau, scipy's Radau, BDF and LSODA, from
 ``benchmarks/results/thesis_methods.csv`` (``python -m benchmarks.thesis_methods``); methods
 that did not finish within the budget are listed in the legend, and the explicit RK45 of
-``explicit_methods.csv`` is a note (its extrapolated wall time is far off the chart). Writes ``benchmarks/results/thesis_work_precision.png``. The
-cantilever's figure is drawn by ``python -m benchmarks.cantilever``.
+``explicit_methods.csv`` is a note (its extrapolated wall time is far off the chart).
+Writes ``benchmarks/results/thesis_work_precision.png``.
+
+``--rerun`` first re-measures everything the README's work-precision section shows, with
+the commands that made the stored tables: ``benchmarks.thesis_speed`` (first call and the
+50 s run at five tolerances, scaling and components), ``benchmarks.thesis_methods`` (scipy and RK45),
+``benchmarks.cantilever`` (cantilever work-precision and discretisation, its own figure)
+and ``benchmarks.robot_discretisation`` (n = 3 ... 17 against n = 33 over 1 s, its own
+figure; the n = 33 run alone takes ~15 min).
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
+import importlib
 
 from matplotlib.ticker import NullFormatter
 
@@ -76,7 +86,20 @@ def methods_panel(axes) -> None:
     axes.set_title("first 5 s: radau vs scipy solve_ivp (same rhs, Jacobian); labels: rtol/atol", fontsize=9)
 
 
-def main() -> None:
+RERUN = (  # (module, argv) of the stored tables, in the order they are needed
+    ("thesis_speed", ["--repeats", "3", "--pairs", "0.1:0.01,0.03:0.01,0.01:0.01,0.01:0.001,0.001:0.0001"]),
+    ("thesis_methods", []),
+    ("cantilever", ["--repeats", "3"]),
+    ("robot_discretisation", ["--t-final", "1", "--rtol", "1e-4"]),
+)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.work_precision", description=__doc__.split("\n")[0])
+    parser.add_argument("--rerun", action="store_true", help="re-measure every table first (hours)")
+    if parser.parse_args(argv).rerun:
+        for module, module_argv in RERUN:
+            importlib.import_module(f"benchmarks.{module}").main(module_argv)
     figure, (left, right) = subplots(1, 2, figsize=(12.0, 4.8))
     thesis_panel(left)
     methods_panel(right)
