@@ -88,6 +88,7 @@ def part_b(args) -> list[dict]:
     model, inputs, y0 = scene.model, scene.inputs, scene.y0
     rhs(model, inputs, y0)  # compile
     stiffest = stiffest_eigenvalue(scene)
+    without_controller = stiffest_eigenvalue(make_scene(["controller.mode=none"]))  # what sets it
     rows = []
     for rtol in args.explicit_rtols:
         start = time.perf_counter()
@@ -99,7 +100,8 @@ def part_b(args) -> list[dict]:
         rows.append({"part": "b", "scene": "thesis", "method": "scipy-RK45", "rtol": rtol, "atol": rtol * 1e-3,
                      "simulated_s": args.explicit_seconds, "status": "ok" if sol.success else sol.message,
                      "steps": steps, "rhs_evals": int(sol.nfev), "wall_s": wall, "mean_step_s": mean_step,
-                     "stiffest_eigenvalue": stiffest, "h_times_lambda": mean_step * stiffest,
+                     "stiffest_eigenvalue": stiffest, "stiffest_without_controller": without_controller,
+                     "h_times_lambda": mean_step * stiffest,
                      "extrapolated_wall_s": wall * THESIS_SECONDS / args.explicit_seconds})
         log(f"(b) thesis RK45 rtol {rtol:g}: {steps} steps in {wall:.2f} s over {args.explicit_seconds:g} s, mean step "
             f"{mean_step:.2e} s, h |lambda|max = {mean_step * stiffest:.2f}, {THESIS_SECONDS:g} s would take "
@@ -122,7 +124,9 @@ def part_b(args) -> list[dict]:
 
 COLUMNS_B = [("scene", "scene"), ("rtol", "rtol"), ("atol", "atol"), ("simulated_s", "simulated [s]"),
              ("rhs_evals", "rhs evals"), ("wall_s", "wall [s]"), ("mean_step_s", "mean step [s]"),
-             ("stiffest_eigenvalue", "abs(lambda) max [1/s]"), ("h_times_lambda", "h abs(lambda) max"),
+             ("stiffest_eigenvalue", "abs(lambda) max [1/s]"),
+             ("stiffest_without_controller", "abs(lambda) max without the P-law [1/s]"),
+             ("h_times_lambda", "h abs(lambda) max"),
              ("extrapolated_wall_s", "extrapolated wall for 50 s [s]"), ("tip_error", "max tip error [m]"),
              ("status", "status")]
 
