@@ -139,3 +139,15 @@ def test_filament_jacobian_matches_finite_differences(name, overrides):
     numeric = finite_difference_jacobian(scene.model, scene.inputs, y, step=1e-5)
     scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-5
+
+
+@pytest.mark.parametrize("method", ["scipy-Radau", "scipy-RK45"])
+def test_scipy_methods_agree_with_radau_on_a_short_cantilever_drop(method):
+    """The cross-check path (implicit with our Jacobian, explicit without one) reaches the
+    same tip positions as radau over 0.05 s."""
+    scene = build_scene("cantilever_gravity")
+    ours = simulate(scene, t_final=0.05, dt_out=0.01, rtol=1e-8, atol=1e-11)
+    theirs = simulate(scene, t_final=0.05, dt_out=0.01, rtol=1e-8, atol=1e-11, method=method)
+    tip, tip_ref = theirs.diagnostics()["tip"], ours.diagnostics()["tip"]
+    assert np.max(np.abs(tip - tip_ref)) < 1e-8
+    assert np.max(np.abs(tip_ref[-1] - tip_ref[0])) > 1e-3  # the tip did move
