@@ -4,7 +4,7 @@
 
 (a) ``cilia_gym.radau`` and scipy ``solve_ivp`` Radau, BDF and LSODA with the same numba
     right-hand side and dense Jacobian (``solver.method=scipy-*``) on the first
-    ``--t-final`` s of the thesis run (scipy-Radau needs ~10 s of wall per simulated
+    ``--t-final`` s of the thesis run (scipy-Radau needs ~6-8 s of wall per simulated
     second, so not the whole 50 s), at the (rtol, atol) pairs of
     ``benchmarks.thesis_speed`` part (a), timed the same way (median steady-state wall
     time, kernels compiled beforehand, a run stopped after ``--budget`` s), with the same
