@@ -132,46 +132,49 @@ def collect_run(run_dir: Path, models: Path = MODELS) -> Path:
     return target
 
 
+def metric_cells(summary: dict[str, Any]) -> str:
+    """The COLUMNS of one evaluation summary as table cells, mean ± std over episodes."""
+    return " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS)
+
+
 def run_study(study: str, episodes: int, seed: int) -> str:
     definition = STUDIES[study]
-    env_id, env_kwargs, question = definition.env_id, definition.env_kwargs, definition.question
+    env_id, env_kwargs = definition.env_id, definition.env_kwargs
     directories = model_dirs(study)
     RESULTS.mkdir(parents=True, exist_ok=True)
     header = "| policy | " + " | ".join(label for _, label, _ in COLUMNS) + " | ended early | training |"
-    lines = [f"## {study}: {question}", "", f"`{env_id}` with {env_kwargs or 'default kwargs'}, {episodes} "
-             f"episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
+    lines = [f"## {study}: {definition.question}", "", f"`{env_id}` with {env_kwargs or 'default kwargs'}, "
+             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
              "|" + "---|" * (len(COLUMNS) + 3)]
-    best = (-np.inf, None)
-    seed_means: dict[str, list[float]] = {key: [] for key, _, _ in COLUMNS}
-    for policy in [str(d / "model.zip") for d in directories] + list(definition.named):
-        on_env = (env_id, env_kwargs)
-        if policy == "thesis" and definition.thesis_env is not None:
-            on_env = definition.thesis_env
-        _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
-        cells = [f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS]
-        training = ""
-        if policy not in definition.named:
-            directory = Path(policy).parent
-            train = json.loads((directory / "train_summary.json").read_text())
-            training = f"{train['num_timesteps']} steps, {train['wall_clock_seconds'] / 60:.0f} min"
-            name = directory.name
-            for key in seed_means:
-                seed_means[key].append(summary[key]["mean"])
-            if summary["forward_speed"]["mean"] > best[0]:
-                best = (summary["forward_speed"]["mean"], policy)
-        else:
-            name = policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})"
-        lines.append(f"| {name} | " + " | ".join(cells) + f" | {summary['fraction_ended_early']:.2f} | {training} |")
+
+    def add_row(name: str, summary: dict[str, Any], training: str = "") -> None:
+        lines.append(f"| {name} | {metric_cells(summary)} | {summary['fraction_ended_early']:.2f} | {training} |")
         print(lines[-1], flush=True)
-        if len(directories) > 1 and policy == str(directories[-1] / "model.zip"):
-            cells = [f"{mean_over_seeds(key, seed_means[key]):{spec}} ± {spread_over_seeds(key, seed_means[key]):{spec}}"
-                     for key, _, spec in COLUMNS]
-            lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
+
+    model_summaries = []
+    for directory in directories:
+        _, summary = evaluate_policy_metrics(env_id, env_kwargs, str(directory / "model.zip"), episodes, seed)
+        train = json.loads((directory / "train_summary.json").read_text())
+        add_row(directory.name, summary, f"{train['num_timesteps']} steps, {train['wall_clock_seconds'] / 60:.0f} min")
+        model_summaries.append(summary)
+    if len(directories) > 1:
+        cells = []
+        for key, _, spec in COLUMNS:
+            values = [summary[key]["mean"] for summary in model_summaries]
+            cells.append(f"{mean_over_seeds(key, values):{spec}} ± {spread_over_seeds(key, values):{spec}}")
+        lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
+    for policy in definition.named:
+        on_env = definition.thesis_env if policy == "thesis" and definition.thesis_env is not None else (env_id, env_kwargs)
+        _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
+        add_row(policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})", summary)
+
     curves = learning_curves(study, directories, RESULTS / f"{study}_learning.png")
     if curves is not None:
         lines += ["", f"![learning curves]({curves.name})"]
-    if best[1] is not None:
-        evaluate_policy_metrics(env_id, env_kwargs, best[1], 1, seed, video=RESULTS / f"{study}.gif", video_stride=4)
+    if directories:
+        speeds = [summary["forward_speed"]["mean"] for summary in model_summaries]
+        fastest = directories[int(np.argmax(speeds))] / "model.zip"
+        evaluate_policy_metrics(env_id, env_kwargs, str(fastest), 1, seed, video=RESULTS / f"{study}.gif", video_stride=4)
         lines += ["", f"![best learned gait]({study}.gif)"]
     text = "\n".join(lines) + "\n"
     (RESULTS / f"{study}.md").write_text(text)
@@ -194,8 +197,7 @@ def spring_study(episodes: int, seed: int) -> str:
     for legs, stiffness in SPRING_CASES:
         env_kwargs = {"actuated_legs": legs, "config_overrides": {"springs.alpha": stiffness, "springs.beta": stiffness}}
         _, summary = evaluate_policy_metrics(RATE, env_kwargs, "thesis", episodes, seed)
-        cells = [f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS]
-        lines.append(f"| {legs} | {stiffness:g} | " + " | ".join(cells) + f" | {summary['fraction_ended_early']:.2f} |")
+        lines.append(f"| {legs} | {stiffness:g} | {metric_cells(summary)} | {summary['fraction_ended_early']:.2f} |")
         print(lines[-1], flush=True)
     text = "\n".join(lines) + "\n"
     RESULTS.mkdir(parents=True, exist_ok=True)
