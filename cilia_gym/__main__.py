@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from .config import ConfigError, load_config
+from .config import SOLVER_METHODS, ConfigError, load_config
 from .radau import SimulationDiverged
 
 
@@ -19,7 +19,7 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--dt-out", type=float)
     run.add_argument("--rtol", type=float)
     run.add_argument("--atol", type=float)
-    run.add_argument("--method", choices=["radau", "scipy-Radau", "scipy-BDF", "scipy-LSODA", "scipy-RK45"])
+    run.add_argument("--method", choices=SOLVER_METHODS)
     run.add_argument("--out", default=None, help="output directory (default runs/<scene name>)")
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                      help="override a config key, e.g. --set leg.bending_rigidity=100 (repeatable)")

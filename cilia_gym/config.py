@@ -254,12 +254,16 @@ class InitialConfig(_Section):
                                  "(free-vibration scene)", FINITE)
 
 
+#: ``solver.method`` values: the project's Radau and scipy's solve_ivp methods (simulate.py)
+SOLVER_METHODS = ("radau", "scipy-Radau", "scipy-BDF", "scipy-LSODA", "scipy-RK45")
+
+
 @dataclass(frozen=True)
 class SolverConfig(_Section):
     """Time integration (``solver``)."""
     KEY: ClassVar[str] = "solver"
     method: str = _param("radau", "—", "—", "Integrator",
-                         choices=("radau", "scipy-Radau", "scipy-BDF", "scipy-LSODA", "scipy-RK45"))
+                         choices=SOLVER_METHODS)
     rtol: float = _param(1e-4, "—", "—", "Relative tolerance", UNIT_OPEN)
     atol: float = _param(1e-7, "—", "—", "Absolute tolerance", POSITIVE)
     t_final: float = _param(50.0, "s", "t_f", "Integration time", POSITIVE)

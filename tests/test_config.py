@@ -280,3 +280,10 @@ def test_parameter_table_covers_every_key() -> None:
     markdown = parameter_table_markdown()
     assert markdown.count("\n") == len(PARAMETER_TABLE) + 2
     assert "`penalty.lambda`" in markdown and "K<sub>M</sub>" in markdown
+
+
+def test_every_solver_method_has_an_integrator():
+    from cilia_gym.config import SOLVER_METHODS
+    from cilia_gym.simulate import SCIPY_METHODS
+
+    assert set(SOLVER_METHODS) == {"radau", *SCIPY_METHODS}
