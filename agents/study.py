@@ -38,14 +38,20 @@ class Study:
     env_id: str
     env_kwargs: dict[str, Any]
     question: str
-    #: env of the "thesis" row when the study's own action space has no thesis controller
-    thesis_env: tuple[str, dict[str, Any]] | None = None
+    #: envs of the "thesis" rows (default: the study's env); the rate-mode env gives the
+    #: thesis gait where the study's action space has a weaker or no thesis controller
+    thesis_envs: tuple[tuple[str, dict[str, Any]], ...] | None = None
     named: tuple[str, ...] = field(default=("thesis", "zero", "random"))
 
 
 RATE = "CiliaBotRate-v0"
+#: the moment study's env, as in configs/agents/ppo_full_moment.yaml (fast integrator option)
+MOMENT = ("CiliaBot-v0", {"velocity_error_time": 1.0, "max_moment": 20.0})
 STUDIES = {
+    "ppo_full_moment": Study(*MOMENT, "all 9 legs actuated by base moments (+-20 N m)",
+                             thesis_envs=(MOMENT, (RATE, {}))),
     "ppo_full_rate": Study(RATE, {}, "all 9 legs actuated (target basal rates, P-law servo)"),
+    "ppo_full_rate_sde": Study(RATE, {}, "as ppo_full_rate, PPO with state-dependent exploration (gSDE)"),
     "ppo_reduced3_rate": Study(RATE, {"actuated_legs": 3},
                                "only legs 1, 5, 9 actuated, the other six passive on the basal springs"),
     "ppo_reduced5_rate": Study(RATE, {"actuated_legs": 5},
@@ -54,7 +60,7 @@ STUDIES = {
                              "all 9 legs, reward = speed - 0.01 x actuation power"),
     # the fast integrator setting, as in configs/agents/ppo_shear.yaml
     "ppo_shear": Study("CiliaBotShear-v0", {"velocity_error_time": 1.0},
-                       "internal shear densities only, no base moments", thesis_env=(RATE, {})),
+                       "internal shear densities only, no base moments", thesis_envs=((RATE, {}),)),
 }
 COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("distance", "distance [m]", ".2f"),
            ("actuation_work", "work [J]", ".0f"), ("cost_of_transport", "CoT", ".2f"),
@@ -164,9 +170,10 @@ def run_study(study: str, episodes: int, seed: int) -> str:
             cells.append(f"{mean_over_seeds(key, values):{spec}} ± {spread_over_seeds(key, values):{spec}}")
         lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
     for policy in definition.named:
-        on_env = definition.thesis_env if policy == "thesis" and definition.thesis_env is not None else (env_id, env_kwargs)
-        _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
-        add_row(policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})", summary)
+        envs = (definition.thesis_envs or ((env_id, env_kwargs),)) if policy == "thesis" else ((env_id, env_kwargs),)
+        for on_env in envs:
+            _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
+            add_row(policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})", summary)
 
     curves = learning_curves(study, directories, RESULTS / f"{study}_learning.png")
     if curves is not None:

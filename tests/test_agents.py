@@ -11,7 +11,7 @@ from PIL import Image
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from agents import evaluate, metrics, train
+from agents import evaluate, metrics, study, train
 from cilia_gym.policies import ThesisPolicy
 
 AGENT_CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "agents"
@@ -70,7 +70,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "ppo_full_moment": ("CiliaBot-v0", 9), "ppo_full_rate": ("CiliaBotRate-v0", 9),
         "ppo_reduced3_rate": ("CiliaBotRate-v0", 3), "ppo_reduced3_moment": ("CiliaBotReduced-v0", 3),
         "ppo_energy_rate": ("CiliaBotRate-v0", 9), "ppo_shear": ("CiliaBotShear-v0", 27),
-        "ppo_reduced5_rate": ("CiliaBotRate-v0", 5),
+        "ppo_reduced5_rate": ("CiliaBotRate-v0", 5), "ppo_full_rate_sde": ("CiliaBotRate-v0", 9),
     }
     assert sorted(path.stem for path in AGENT_CONFIGS) == sorted(expected)
     for path in AGENT_CONFIGS:
@@ -79,11 +79,16 @@ def test_agent_configs_build_the_intended_ppo_models():
         model = PPO(env=env, **hp.model_kwargs)
         assert (hp.env_id, env.action_space.shape[0]) == expected[path.stem], path.name
         assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (2, 512, 128, 10)
-        assert np.allclose(model.policy.log_std.detach().numpy(), -1.0)
+        # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
+        assert model.use_sde == (path.stem == "ppo_full_rate_sde"), path.name
+        assert np.allclose(model.policy.log_std.detach().numpy(), -2.0 if model.use_sde else -1.0)
         assert hp.normalize_kwargs == {"gamma": 0.99}
         env.close()
     for name in ("ppo_full_moment", "ppo_reduced3_moment", "ppo_shear"):  # the fast setting, as documented
         assert train.load_hyperparams(AGENT_CONFIG_DIR / f"{name}.yaml").env_kwargs["velocity_error_time"] == 1.0
+    for name, definition in study.STUDIES.items():  # the study evaluates on the env it trained on
+        hp = train.load_hyperparams(AGENT_CONFIG_DIR / f"{name}.yaml")
+        assert (definition.env_id, definition.env_kwargs) == (hp.env_id, hp.env_kwargs), name
     energy = train.load_hyperparams(AGENT_CONFIG_DIR / "ppo_energy_rate.yaml")
     assert 0.005 <= energy.env_kwargs["ctrl_cost_weight"] <= 0.01
 

@@ -1,9 +1,10 @@
 # Study: can PPO find a gait when it sets the base moment of all 9 legs directly
-# (M0_i = action_i * 50 N m, held over each 0.05 s step)? Compare with ZeroPolicy and the
-# rate-mode thesis gait: ThesisPolicy in moment mode (the sampled P-law) is no baseline
-# here, it saturates at +-50 N m and crushes the body into the terrain after 4.6 s
-# (python -m agents.evaluate --policy thesis --env CiliaBot-v0 --episodes 1 --seed 0).
-# Moment mode runs ~10-30 env steps/s per process: 1e5 steps are >= 1 h with 2 envs.
+# (M0_i = action_i * 20 N m, held over each 0.05 s step)? Compare with ZeroPolicy, the
+# sampled P-law (ThesisPolicy in moment mode, which barely walks) and the rate-mode thesis
+# gait. max_moment 20 N m covers the thesis controller's moments but the rare peaks (90th
+# percentile 17.5 N m, python -m benchmarks.thesis_moments); the env default, 50 N m held
+# over a step, drives the legs out of the model's valid range.
+# With the fast option below, random actions run ~40 env steps/s per process.
 # rl-zoo3 format: python -m rl_zoo3.train --algo ppo --env CiliaBot-v0 --gym-packages cilia_gym -conf <this file>
 CiliaBot-v0:
   n_timesteps: !!float 1e5
@@ -11,6 +12,7 @@ CiliaBot-v0:
   # body error up to ~3 % (moments) / ~14 % (shear) of its motion instead of <= 0.3 %)
   env_kwargs:
     velocity_error_time: 1.0
+    max_moment: 20.0
   n_envs: 2
   policy: 'MlpPolicy'
   normalize: true
