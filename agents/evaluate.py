@@ -77,10 +77,19 @@ def _model_path(policy: str) -> Path:
     return path
 
 
-def load_policy(policy: str, env: gym.Env, env_id: str, env_kwargs: dict[str, Any], seed: int) -> Predictor:
-    """A named reference policy for ``env``, or the PPO model at path ``policy``."""
+def load_policy(policy: str, env: gym.Env, env_id: str, env_kwargs: dict[str, Any], seed: int,
+                policy_kwargs: dict[str, Any] | None = None) -> Predictor:
+    """A named reference policy for ``env`` (constructed with ``policy_kwargs``, e.g.
+    ``{"omega": 1.0}`` for the thesis controller), or the PPO model at path ``policy``."""
     if policy in NAMED_POLICIES:
-        return RandomPolicy(env, seed=seed) if policy == "random" else NAMED_POLICIES[policy](env)
+        if policy == "random":
+            policy_kwargs = {"seed": seed, **(policy_kwargs or {})}
+        try:
+            return NAMED_POLICIES[policy](env, **(policy_kwargs or {}))
+        except TypeError as error:
+            raise ValueError(f"policy_kwargs: {policy_kwargs} do not fit the {policy!r} policy ({error})") from None
+    if policy_kwargs:
+        raise ValueError(f"policy_kwargs: {policy_kwargs} given for a model file; they are for named policies only")
     path = _model_path(policy)
     model = PPO.load(path, device="cpu")
     statistics = vecnormalize_path(path)
@@ -141,17 +150,19 @@ def evaluate_policy_metrics(
     seed: int,
     video: str | Path | None = None,
     video_stride: int = 1,
+    policy_kwargs: dict[str, Any] | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """Run ``episodes`` episodes (seeds seed, seed+1, ...) of ``policy`` (a name in
     :data:`NAMED_POLICIES` or a model path) and return (one metrics row per episode,
     summary). ``env_id``/``env_kwargs`` as in :func:`resolve_env`; ``video``: GIF path for
-    the first episode, keeping every ``video_stride``-th frame (played back in real time)."""
+    the first episode, keeping every ``video_stride``-th frame (played back in real time);
+    ``policy_kwargs``: constructor arguments of a named policy (see :func:`load_policy`)."""
     if episodes < 1:
         raise ValueError(f"episodes: expected >= 1, got {episodes}")
     env_id, env_kwargs = resolve_env(policy, env_id, env_kwargs)
     env = make_env(env_id, **env_kwargs, **({"render_mode": "rgb_array"} if video is not None else {}))
     try:
-        predictor = load_policy(policy, env, env_id, env_kwargs, seed)
+        predictor = load_policy(policy, env, env_id, env_kwargs, seed, policy_kwargs)
         weight = robot_weight(env.unwrapped.scene.config)
         frames: list[np.ndarray] | None = [] if video is not None else None
         rows = []
@@ -161,7 +172,8 @@ def evaluate_policy_metrics(
             write_gif(frames[::video_stride], Path(video), env.unwrapped.metadata["render_fps"] / video_stride)
     finally:
         env.close()
-    summary = {"policy": policy, "env_id": env_id, "env_kwargs": env_kwargs, "seed": seed, **summarize(rows)}
+    summary = {"policy": policy, "policy_kwargs": policy_kwargs or {}, "env_id": env_id, "env_kwargs": env_kwargs,
+               "seed": seed, **summarize(rows)}
     return rows, summary
 
 
@@ -179,22 +191,31 @@ def _finite_or_none(value: Any) -> Any:
     return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
+def json_object(parser: argparse.ArgumentParser, option: str, text: str) -> dict[str, Any]:
+    """The JSON object ``text`` of command-line ``option``; a parser error otherwise."""
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as error:
+        parser.error(f"{option}: invalid JSON ({error}): {text}")
+    if not isinstance(value, dict):
+        parser.error(f"{option}: expected a JSON object, got {text}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0])
     parser.add_argument("--policy", required=True, help=f"{', '.join(NAMED_POLICIES)} or a model .zip")
     parser.add_argument("--env", help=f"env id (default: the model's env.json, else {DEFAULT_ENV_ID})")
     parser.add_argument("--env-kwargs", default="{}", help="JSON object of env kwargs")
+    parser.add_argument("--policy-kwargs", default="{}",
+                        help='JSON object of a named policy\'s arguments, e.g. \'{"omega": 1.0}\' for thesis')
     parser.add_argument("--episodes", type=int, required=True)
     parser.add_argument("--seed", type=int, required=True)
     parser.add_argument("--out", help="output directory (default: runs/eval/<policy>)")
     parser.add_argument("--video", action="store_true", help="write a GIF of the first episode")
     args = parser.parse_args(argv)
-    try:
-        env_kwargs = json.loads(args.env_kwargs)
-    except json.JSONDecodeError as error:
-        parser.error(f"--env-kwargs: invalid JSON ({error}): {args.env_kwargs}")
-    if not isinstance(env_kwargs, dict):
-        parser.error(f"--env-kwargs: expected a JSON object, got {args.env_kwargs}")
+    env_kwargs, policy_kwargs = (json_object(parser, name, text) for name, text in
+                                 (("--env-kwargs", args.env_kwargs), ("--policy-kwargs", args.policy_kwargs)))
     if args.episodes < 1:
         parser.error(f"--episodes: expected >= 1, got {args.episodes}")
     if args.policy not in NAMED_POLICIES and not Path(args.policy).is_file():
@@ -203,14 +224,15 @@ def main(argv: list[str] | None = None) -> None:
     label = args.policy if args.policy in NAMED_POLICIES else Path(args.policy).parent.name
     out = Path(args.out) if args.out else Path("runs/eval") / label
     rows, summary = evaluate_policy_metrics(args.env, env_kwargs, args.policy, args.episodes, args.seed,
-                                            video=out / "episode0.gif" if args.video else None)
+                                            video=out / "episode0.gif" if args.video else None,
+                                            policy_kwargs=policy_kwargs)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "episodes.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     (out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2))
-    print(f"{args.policy} on {summary['env_id']} {summary['env_kwargs']}, "
+    print(f"{args.policy} {policy_kwargs or ''} on {summary['env_id']} {summary['env_kwargs']}, "
           f"{args.episodes} episodes from seed {args.seed}\n")
     print(markdown_table(summary))
     print(f"\nsaved to {out}")

@@ -192,10 +192,21 @@ def test_evaluate_cli_writes_csv_json_and_gif(tmp_path):
         assert gif.n_frames == 11  # reset + 10 steps
 
 
+def test_named_policy_kwargs_reach_the_policy_and_bad_ones_are_named():
+    kwargs = {"episode_seconds": 0.5}
+    _, slow = evaluate.evaluate_policy_metrics("CiliaBotRate-v0", kwargs, "thesis", 1, 0, policy_kwargs={"omega": 0.25})
+    _, fast = evaluate.evaluate_policy_metrics("CiliaBotRate-v0", kwargs, "thesis", 1, 0, policy_kwargs={"omega": 1.0})
+    assert slow["policy_kwargs"] == {"omega": 0.25}
+    assert fast["distance"]["mean"] > 2.0 * slow["distance"]["mean"] > 0.0
+    with pytest.raises(ValueError, match="policy_kwargs.*'zero'"):
+        evaluate.evaluate_policy_metrics("CiliaBotRate-v0", kwargs, "zero", 1, 0, policy_kwargs={"omega": 1.0})
+
+
 @pytest.mark.parametrize("argv, message", [
     (["--policy", "nonsense"], "neither one of thesis, zero, random"),
     (["--policy", "missing/model.zip"], "nor an existing model file"),
     (["--policy", "zero", "--env-kwargs", "{bad json"], "--env-kwargs: invalid JSON"),
+    (["--policy", "thesis", "--policy-kwargs", "[1]"], "--policy-kwargs: expected a JSON object"),
 ])
 def test_evaluate_cli_rejects_bad_input(argv, message, capsys):
     with pytest.raises(SystemExit):
