@@ -46,9 +46,9 @@ class Study:
 
 RATE = "CiliaBotRate-v0"
 #: the moment study's env, as in configs/agents/ppo_full_moment.yaml (fast integrator option)
-MOMENT = ("CiliaBot-v0", {"velocity_error_time": 1.0, "max_moment": 20.0})
+MOMENT = ("CiliaBot-v0", {"velocity_error_time": 1.0, "max_moment": 10.0})
 STUDIES = {
-    "ppo_full_moment": Study(*MOMENT, "all 9 legs actuated by base moments (+-20 N m)",
+    "ppo_full_moment": Study(*MOMENT, "all 9 legs actuated by base moments (+-10 N m)",
                              thesis_envs=(MOMENT, (RATE, {}))),
     "ppo_full_rate": Study(RATE, {}, "all 9 legs actuated (target basal rates, P-law servo)"),
     "ppo_full_rate_sde": Study(RATE, {}, "as ppo_full_rate, PPO with state-dependent exploration (gSDE)"),

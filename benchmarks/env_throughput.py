@@ -22,10 +22,10 @@ from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
 from .common import ROOT, announce_machine, command_line, header
 
 FAST = {"velocity_error_time": 1.0}  # the env's speed-for-accuracy option (see CiliaBotEnv)
-MOMENT_20 = {"max_moment": 20.0}  # the moment agent configs' action scale
+MOMENT_10 = {"max_moment": 10.0}  # the moment agent configs' action scale
 CASES = [("CiliaBotRate-v0", "thesis", {}), ("CiliaBotRate-v0", "random", {}), ("CiliaBot-v0", "zero", {}),
-         ("CiliaBot-v0", "random", {}), ("CiliaBot-v0", "random", FAST), ("CiliaBot-v0", "random", MOMENT_20),
-         ("CiliaBot-v0", "random", {**MOMENT_20, **FAST}), ("CiliaBotReduced-v0", "random", {}),
+         ("CiliaBot-v0", "random", {}), ("CiliaBot-v0", "random", FAST), ("CiliaBot-v0", "random", MOMENT_10),
+         ("CiliaBot-v0", "random", {**MOMENT_10, **FAST}), ("CiliaBotReduced-v0", "random", {}),
          ("CiliaBotShear-v0", "random", {}), ("CiliaBotShear-v0", "random", FAST)]
 
 

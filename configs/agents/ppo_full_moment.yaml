@@ -1,10 +1,12 @@
 # Study: can PPO find a gait when it sets the base moment of all 9 legs directly
-# (M0_i = action_i * 20 N m, held over each 0.05 s step)? Compare with ZeroPolicy, the
+# (M0_i = action_i * 10 N m, held over each 0.05 s step)? Compare with ZeroPolicy, the
 # sampled P-law (ThesisPolicy in moment mode, which barely walks) and the rate-mode thesis
-# gait. max_moment 20 N m covers the thesis controller's moments but the rare peaks (90th
-# percentile 17.5 N m, python -m benchmarks.thesis_moments); the env default, 50 N m held
-# over a step, drives the legs out of the model's valid range.
-# With the fast option below, random actions run ~40 env steps/s per process.
+# gait. max_moment 10 N m is about the thesis controller's RMS moment (12 N m,
+# python -m benchmarks.thesis_moments). Larger scales leave the range the integrator
+# resolves at rtol 1e-2: under random +-20 N m one step's body error reaches 21 % of its
+# motion with the fast option below (11 % without), against 2.8 % at +-10 N m
+# (python -m benchmarks.transition_error --action-mode moment --max-moment 20 ...), and
+# the env default, 50 N m held over a step, drives the legs out of the model's valid range.
 # rl-zoo3 format: python -m rl_zoo3.train --algo ppo --env CiliaBot-v0 --gym-packages cilia_gym -conf <this file>
 CiliaBot-v0:
   n_timesteps: !!float 1e5
@@ -12,7 +14,7 @@ CiliaBot-v0:
   # body error up to ~3 % (moments) / ~14 % (shear) of its motion instead of <= 0.3 %)
   env_kwargs:
     velocity_error_time: 1.0
-    max_moment: 20.0
+    max_moment: 10.0
   n_envs: 2
   policy: 'MlpPolicy'
   normalize: true

@@ -1,5 +1,5 @@
 # Study: under-actuation with direct base moments: CiliaBotReduced-v0 actuates legs 1, 5
-# and 9 only (M0 = action * 20 N m, as in ppo_full_moment.yaml); compare with
+# and 9 only (M0 = action * 10 N m, as in ppo_full_moment.yaml); compare with
 # ppo_reduced3_rate.yaml (same legs, rate control) and ppo_full_moment.yaml (all legs).
 # rl-zoo3 format: python -m rl_zoo3.train --algo ppo --env CiliaBotReduced-v0 --gym-packages cilia_gym -conf <this file>
 CiliaBotReduced-v0:
@@ -8,7 +8,7 @@ CiliaBotReduced-v0:
   # body error up to ~3 % (moments) / ~14 % (shear) of its motion instead of <= 0.3 %)
   env_kwargs:
     velocity_error_time: 1.0
-    max_moment: 20.0
+    max_moment: 10.0
   n_envs: 2
   policy: 'MlpPolicy'
   normalize: true
