@@ -52,6 +52,7 @@ STUDIES = {
                              thesis_envs=(MOMENT, (RATE, {}))),
     "ppo_full_rate": Study(RATE, {}, "all 9 legs actuated (target basal rates, P-law servo)"),
     "ppo_full_rate_sde": Study(RATE, {}, "as ppo_full_rate, PPO with state-dependent exploration (gSDE)"),
+    "ppo_full_rate_dt025": Study(RATE, {"control_dt": 0.25}, "as ppo_full_rate, control period 0.25 s"),
     "ppo_reduced3_rate": Study(RATE, {"actuated_legs": 3},
                                "only legs 1, 5, 9 actuated, the other six passive on the basal springs"),
     "ppo_reduced5_rate": Study(RATE, {"actuated_legs": 5},

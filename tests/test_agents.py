@@ -71,18 +71,22 @@ def test_agent_configs_build_the_intended_ppo_models():
         "ppo_reduced3_rate": ("CiliaBotRate-v0", 3), "ppo_reduced3_moment": ("CiliaBotReduced-v0", 3),
         "ppo_energy_rate": ("CiliaBotRate-v0", 9), "ppo_shear": ("CiliaBotShear-v0", 27),
         "ppo_reduced5_rate": ("CiliaBotRate-v0", 5), "ppo_full_rate_sde": ("CiliaBotRate-v0", 9),
+        "ppo_full_rate_dt025": ("CiliaBotRate-v0", 9),
     }
+    # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
+    rollout = {"ppo_full_rate_dt025": (256, 64, 0.95)}
     assert sorted(path.stem for path in AGENT_CONFIGS) == sorted(expected)
     for path in AGENT_CONFIGS:
         hp = train.load_hyperparams(path)
         env = DummyVecEnv([lambda: train.make_env(hp.env_id, **hp.env_kwargs)])
         model = PPO(env=env, **hp.model_kwargs)
         assert (hp.env_id, env.action_space.shape[0]) == expected[path.stem], path.name
-        assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (2, 512, 128, 10)
+        n_steps, batch_size, gamma = rollout.get(path.stem, (512, 128, 0.99))
+        assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (2, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
         assert model.use_sde == (path.stem == "ppo_full_rate_sde"), path.name
         assert np.allclose(model.policy.log_std.detach().numpy(), -2.0 if model.use_sde else -1.0)
-        assert hp.normalize_kwargs == {"gamma": 0.99}
+        assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
         env.close()
     for name in ("ppo_full_moment", "ppo_reduced3_moment", "ppo_shear"):  # the fast setting, as documented
         assert train.load_hyperparams(AGENT_CONFIG_DIR / f"{name}.yaml").env_kwargs["velocity_error_time"] == 1.0
