@@ -15,6 +15,8 @@ DIR gets ``model.zip``, ``vecnormalize.pkl``, ``env.json`` (env id and kwargs),
 ``train_summary.json``, ``monitor/`` (training episodes), ``eval_monitor/``, ``eval/``
 (EvalCallback results), ``best/`` (best model and its VecNormalize stats),
 ``checkpoints/`` and ``logs/`` (progress.csv, plus TensorBoard events when installed).
+A run resumed into the directory of the run it continues keeps that run's evaluations up to
+the checkpoint in ``eval/evaluations.npz`` and adds its wall-clock time to the summary's.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 import torch as th
 import yaml
 from stable_baselines3 import PPO
@@ -209,6 +212,34 @@ def _vec_env(hp: Hyperparams, n_envs: int, seed: int, monitor_dir: Path, append:
     )
 
 
+def _earlier_run(out_dir: Path, start_timesteps: int) -> tuple[dict[str, np.ndarray] | None, float | None]:
+    """What a run resumed at ``start_timesteps`` keeps of the earlier run in ``out_dir``: its
+    evaluations up to that step (None without any), and its total wall-clock time if its
+    summary ended exactly there (None otherwise: resumed from an earlier checkpoint)."""
+    evaluations, wall_clock = None, None
+    path = out_dir / "eval" / "evaluations.npz"
+    if path.is_file():
+        with np.load(path) as data:
+            keep = data["timesteps"] <= start_timesteps
+            evaluations = {key: data[key][keep] for key in data.files} if keep.any() else None
+    summary_path = out_dir / "train_summary.json"
+    if summary_path.is_file():
+        summary = json.loads(summary_path.read_text())
+        if summary.get("num_timesteps") == start_timesteps and summary.get("earlier_wall_clock_known", True):
+            wall_clock = float(summary["wall_clock_seconds"])
+    return evaluations, wall_clock
+
+
+def _prepend_evaluations(path: Path, earlier: dict[str, np.ndarray]) -> None:
+    """Put ``earlier`` evaluations before those EvalCallback wrote to ``path`` (if any)."""
+    new = {}
+    if path.is_file():
+        with np.load(path) as data:
+            new = {key: data[key] for key in data.files}
+    np.savez(path, **{key: np.concatenate([values, new[key]]) if key in new else values
+                      for key, values in earlier.items()})
+
+
 def _importable(*modules: str) -> bool:
     return all(importlib.util.find_spec(name) is not None for name in modules)
 
@@ -273,6 +304,15 @@ def train(
         print("TensorBoard: package not installed (pip install tensorboard); logging to stdout and CSV only")
     log_dir = out_dir / ("logs" if resume is None else f"logs_resumed_at_{start_timesteps}")
     model.set_logger(configure(str(log_dir), formats))
+    earlier_evaluations, earlier_wall_clock = _earlier_run(out_dir, start_timesteps) if resume else (None, None)
+    if earlier_evaluations is not None and earlier_evaluations["results"].shape[1] != eval_episodes:
+        train_env.close()
+        eval_env.close()
+        raise ValueError(f"eval_episodes: the run in {out_dir} evaluated {earlier_evaluations['results'].shape[1]} "
+                         f"episodes per evaluation, got {eval_episodes}; resume with the same number")
+    if earlier_evaluations is not None:  # EvalCallback starts a new file; keep the old one beside it
+        evaluations_path = out_dir / "eval" / "evaluations.npz"
+        evaluations_path.rename(evaluations_path.with_name(f"evaluations_until_{start_timesteps}.npz"))
 
     save_best_statistics = None
     if hp.normalize_kwargs is not None:
@@ -289,7 +329,8 @@ def train(
     started = time.perf_counter()
     model.learn(total_timesteps - start_timesteps, callback=callbacks, reset_num_timesteps=resume is None)
     wall_clock = time.perf_counter() - started
-
+    if earlier_evaluations is not None:
+        _prepend_evaluations(out_dir / "eval" / "evaluations.npz", earlier_evaluations)
     model.save(out_dir / "model.zip")
     if hp.normalize_kwargs is not None:
         train_env.save(str(out_dir / "vecnormalize.pkl"))
@@ -297,7 +338,10 @@ def train(
         "config": str(hp.source), "env_id": hp.env_id, "env_kwargs": hp.env_kwargs, "hyperparams": hp.raw,
         "seed": seed, "n_envs": n_envs, "resumed_from": str(resume) if resume is not None else None,
         "start_timesteps": start_timesteps, "num_timesteps": model.num_timesteps,
-        "wall_clock_seconds": wall_clock, "tensorboard": "tensorboard" in formats,
+        # from timestep 0 when the earlier run's time is known, else this segment's only
+        "wall_clock_seconds": wall_clock + (earlier_wall_clock or 0.0),
+        "segment_wall_clock_seconds": wall_clock, "earlier_wall_clock_known": not resume or earlier_wall_clock is not None,
+        "tensorboard": "tensorboard" in formats,
     }
     (out_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
     train_env.close()

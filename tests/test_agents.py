@@ -1,6 +1,7 @@
 """agents/: gait metrics, PPO training (fresh and resumed) and policy evaluation."""
 
 import json
+import shutil
 from pathlib import Path
 
 import gymnasium as gym
@@ -154,17 +155,37 @@ def test_training_writes_a_model_that_evaluates(trained_run):
     assert policy.normalizer is not None and not policy.normalizer.training
 
 
-def test_resume_continues_num_timesteps(trained_run):
+def test_resume_continues_num_timesteps(trained_run, tmp_path):
     config, result = trained_run
+    at_end = shutil.copytree(result.out_dir, tmp_path / "run")  # the first run as it finished, 256 steps
     checkpoint = result.out_dir / "checkpoints" / "ppo_128_steps.zip"
+    with pytest.raises(ValueError, match="evaluated 1 episodes per evaluation, got 3"):
+        train.train(config, seed=0, out=result.out_dir, resume=checkpoint, timesteps=384, eval_episodes=3)
     resumed = train.train(config, seed=0, out=result.out_dir, resume=checkpoint, timesteps=384,
-                          eval_freq=10_000, checkpoint_freq=128)
+                          eval_freq=128, eval_episodes=1, checkpoint_freq=128)
     assert resumed.num_timesteps == 384
     assert PPO.load(result.out_dir / "model.zip").num_timesteps == 384
     assert (result.out_dir / "checkpoints" / "ppo_384_steps.zip").is_file()
     assert (result.out_dir / "logs_resumed_at_128" / "progress.csv").is_file()
+    # the learning curve keeps the first run's evaluation at 128 steps, then the resumed run's
+    evaluations = np.load(result.out_dir / "eval" / "evaluations.npz")
+    assert evaluations["timesteps"].tolist() == [128, 256, 384]
+    assert evaluations["results"].shape == (3, 1)
+    summary = json.loads((result.out_dir / "train_summary.json").read_text())
+    # resumed from a checkpoint before the first run's end: the first run's time does not count
+    assert summary["start_timesteps"] == 128 and not summary["earlier_wall_clock_known"]
+    assert summary["wall_clock_seconds"] == summary["segment_wall_clock_seconds"]
     with pytest.raises(ValueError, match="already has 384"):
         train.train(config, out=result.out_dir, resume=result.out_dir / "model.zip", timesteps=384)
+
+    # resumed from the end of the first run: the times add up and the curve grows
+    first = json.loads((at_end / "train_summary.json").read_text())
+    again = train.train(config, seed=0, out=at_end, resume=at_end / "model.zip", timesteps=384,
+                        eval_freq=128, eval_episodes=1, checkpoint_freq=128)
+    total = json.loads((at_end / "train_summary.json").read_text())
+    assert total["earlier_wall_clock_known"]
+    assert total["wall_clock_seconds"] == pytest.approx(first["wall_clock_seconds"] + again.wall_clock_seconds)
+    assert np.load(at_end / "eval" / "evaluations.npz")["timesteps"].tolist() == [128, 256, 384]
 
 
 def test_thesis_policy_evaluation_matches_a_direct_rollout():
