@@ -55,6 +55,8 @@ STUDIES = {
     "ppo_full_rate_dt025": Study(RATE, {"control_dt": 0.25}, "as ppo_full_rate, control period 0.25 s"),
     "ppo_reduced3_rate": Study(RATE, {"actuated_legs": 3},
                                "only legs 1, 5, 9 actuated, the other six passive on the basal springs"),
+    "ppo_reduced3_rate_dt025": Study(RATE, {"actuated_legs": 3, "control_dt": 0.25},
+                                     "as ppo_reduced3_rate, control period 0.25 s"),
     "ppo_reduced5_rate": Study(RATE, {"actuated_legs": 5},
                                "legs 1, 3, 5, 7, 9 actuated, the other four passive on the basal springs"),
     "ppo_energy_rate": Study(RATE, {"ctrl_cost_weight": 0.01},

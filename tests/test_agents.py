@@ -72,10 +72,10 @@ def test_agent_configs_build_the_intended_ppo_models():
         "ppo_reduced3_rate": ("CiliaBotRate-v0", 3), "ppo_reduced3_moment": ("CiliaBotReduced-v0", 3),
         "ppo_energy_rate": ("CiliaBotRate-v0", 9), "ppo_shear": ("CiliaBotShear-v0", 27),
         "ppo_reduced5_rate": ("CiliaBotRate-v0", 5), "ppo_full_rate_sde": ("CiliaBotRate-v0", 9),
-        "ppo_full_rate_dt025": ("CiliaBotRate-v0", 9),
+        "ppo_full_rate_dt025": ("CiliaBotRate-v0", 9), "ppo_reduced3_rate_dt025": ("CiliaBotRate-v0", 3),
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
-    rollout = {"ppo_full_rate_dt025": (256, 64, 0.95)}
+    rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95)}
     assert sorted(path.stem for path in AGENT_CONFIGS) == sorted(expected)
     for path in AGENT_CONFIGS:
         hp = train.load_hyperparams(path)
