@@ -88,17 +88,22 @@ def common_evaluations(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> tupl
     return steps, np.array([np.interp(steps, seed_steps, returns) for _, seed_steps, returns in curves])
 
 
-def learning_curves(study: str, directories: list[Path], out: Path) -> Path | None:
-    """PNG ``out`` of the EvalCallback mean return against timesteps, per seed, with the
-    mean and min-max band over seeds; None when no directory holds ``evaluations.npz``."""
-    from cilia_gym.plotting import subplots
-
+def load_curves(directories: list[Path]) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(run name, timesteps, mean EvalCallback return) of each directory with ``evaluations.npz``."""
     curves = []
     for directory in directories:
         path = directory / "evaluations.npz"
         if path.is_file():
             data = np.load(path)
             curves.append((directory.name, data["timesteps"], data["results"].mean(axis=1)))
+    return curves
+
+
+def learning_curves(study: str, curves: list[tuple[str, np.ndarray, np.ndarray]], out: Path) -> Path | None:
+    """PNG ``out`` of the evaluation return against timesteps, per seed, with the mean and
+    min-max band over seeds; None without curves."""
+    from cilia_gym.plotting import subplots
+
     if not curves:
         return None
     figure, axes = subplots(figsize=(7.0, 4.5))
@@ -116,6 +121,14 @@ def learning_curves(study: str, directories: list[Path], out: Path) -> Path | No
     figure.tight_layout()
     figure.savefig(out, dpi=110)
     return out
+
+
+def mean_curve_text(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> str:
+    """The mean evaluation return over seeds at the timesteps all seeds share, as one line
+    (the numbers behind the black curve, for comparing studies at equal budgets)."""
+    steps, stacked = common_evaluations(curves)
+    points = ", ".join(f"{step / 1000:g}k: {value:.1f}" for step, value in zip(steps, stacked.mean(axis=0)))
+    return f"Mean evaluation return over the {len(curves)} seeds (3 deterministic episodes each): {points}."
 
 
 def mean_over_seeds(key: str, values: list[float]) -> float:
@@ -178,9 +191,10 @@ def run_study(study: str, episodes: int, seed: int) -> str:
             _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
             add_row(policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})", summary)
 
-    curves = learning_curves(study, directories, RESULTS / f"{study}_learning.png")
-    if curves is not None:
-        lines += ["", f"![learning curves]({curves.name})"]
+    curves = load_curves(directories)
+    figure = learning_curves(study, curves, RESULTS / f"{study}_learning.png")
+    if figure is not None:
+        lines += ["", f"![learning curves]({figure.name})", "", mean_curve_text(curves)]
     if directories:
         speeds = [summary["forward_speed"]["mean"] for summary in model_summaries]
         fastest = directories[int(np.argmax(speeds))] / "model.zip"

@@ -240,8 +240,6 @@ def test_evaluate_cli_rejects_bad_input(argv, message, capsys):
 
 
 def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
-    from agents.study import learning_curves
-
     directories = []
     for seed in range(2):
         directory = tmp_path / f"ppo_full_rate_seed{seed}"
@@ -249,9 +247,13 @@ def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
         np.savez(directory / "evaluations.npz", timesteps=np.array([1000, 2000, 3000]),
                  results=np.array([[1.0, 1.2], [2.0, 2.1], [3.0 + seed, 3.1]]))
         directories.append(directory)
-    out = learning_curves("ppo_full_rate", directories, tmp_path / "curves.png")
+    curves = study.load_curves(directories)
+    out = study.learning_curves("ppo_full_rate", curves, tmp_path / "curves.png")
     assert out is not None and out.stat().st_size > 10_000
-    assert learning_curves("ppo_full_rate", [tmp_path / "missing"], tmp_path / "none.png") is None
+    assert study.load_curves([tmp_path / "missing"]) == []
+    assert study.learning_curves("ppo_full_rate", [], tmp_path / "none.png") is None
+    # seed means 1.1, 2.05, 3.05 and 1.1, 2.05, 3.55: over seeds 1.1, 2.05, 3.3
+    assert study.mean_curve_text(curves).endswith("1k: 1.1, 2k: 2.0, 3k: 3.3.")
 
 
 def test_study_collect_copies_what_evaluation_needs(tmp_path):
