@@ -127,7 +127,9 @@ def mean_curve_text(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> str:
     """The mean evaluation return over seeds at the timesteps all seeds share, as one line
     (the numbers behind the black curve, for comparing studies at equal budgets)."""
     steps, stacked = common_evaluations(curves)
-    points = ", ".join(f"{step / 1000:g}k: {value:.1f}" for step, value in zip(steps, stacked.mean(axis=0)))
+    stride = -(-len(steps) // 12)  # at most 12 points, always the last
+    chosen = list(range(len(steps) - 1, -1, -stride))[::-1]
+    points = ", ".join(f"{steps[i]}: {stacked[:, i].mean():.1f}" for i in chosen)
     return f"Mean evaluation return over the {len(curves)} seeds (3 deterministic episodes each): {points}."
 
 

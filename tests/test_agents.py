@@ -253,7 +253,7 @@ def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
     assert study.load_curves([tmp_path / "missing"]) == []
     assert study.learning_curves("ppo_full_rate", [], tmp_path / "none.png") is None
     # seed means 1.1, 2.05, 3.05 and 1.1, 2.05, 3.55: over seeds 1.1, 2.05, 3.3
-    assert study.mean_curve_text(curves).endswith("1k: 1.1, 2k: 2.0, 3k: 3.3.")
+    assert study.mean_curve_text(curves).endswith("1000: 1.1, 2000: 2.0, 3000: 3.3.")
 
 
 def test_study_collect_copies_what_evaluation_needs(tmp_path):
