@@ -31,6 +31,8 @@ ROOT = Path(__file__).resolve().parent
 MODELS, RESULTS = ROOT / "models", ROOT / "results"
 #: what a committed run directory needs (``agents.train`` writes them, evaluations under eval/)
 RUN_FILES = ("model.zip", "vecnormalize.pkl", "env.json", "train_summary.json", "eval/evaluations.npz")
+DEFAULT_CONTROL_DT = 0.05  # s, the registered envs' control period
+GIF_FRAME_SECONDS = 0.2  # simulated time between GIF frames
 
 
 @dataclass(frozen=True)
@@ -200,7 +202,10 @@ def run_study(study: str, episodes: int, seed: int) -> str:
     if directories:
         speeds = [summary["forward_speed"]["mean"] for summary in model_summaries]
         fastest = directories[int(np.argmax(speeds))] / "model.zip"
-        evaluate_policy_metrics(env_id, env_kwargs, str(fastest), 1, seed, video=RESULTS / f"{study}.gif", video_stride=4)
+        # about 5 frames per simulated second, played back in real time
+        stride = max(1, round(GIF_FRAME_SECONDS / env_kwargs.get("control_dt", DEFAULT_CONTROL_DT)))
+        evaluate_policy_metrics(env_id, env_kwargs, str(fastest), 1, seed, video=RESULTS / f"{study}.gif",
+                                video_stride=stride)
         lines += ["", f"![best learned gait]({study}.gif)"]
     text = "\n".join(lines) + "\n"
     (RESULTS / f"{study}.md").write_text(text)
