@@ -132,7 +132,7 @@ def mean_curve_text(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> str:
     stride = -(-len(steps) // 12)  # at most 12 points, always the last
     chosen = list(range(len(steps) - 1, -1, -stride))[::-1]
     points = ", ".join(f"{steps[i]}: {stacked[:, i].mean():.1f}" for i in chosen)
-    return f"Mean evaluation return over the {len(curves)} seeds (3 deterministic episodes each): {points}."
+    return f"Mean evaluation return over the {len(curves)} seeds (deterministic EvalCallback episodes): {points}."
 
 
 def mean_over_seeds(key: str, values: list[float]) -> float:
