@@ -1,7 +1,7 @@
 # Tuning attempt for ppo_full_rate.yaml: the same study with a control period of 0.25 s
-# instead of 0.05 s. Why: the body takes ~0.25 s (5 steps of 0.05 s) to reach its walking
-# speed after the legs start turning, so white action noise at 0.05 s is mostly filtered
-# out before it shows in the reward; at 0.25 s each action's effect shows in its own step.
+# instead of 0.05 s. Why: the body takes 0.3 s (6 steps of 0.05 s) to reach its walking
+# speed after the legs start turning (python -m benchmarks.rate_exploration), so white
+# action noise at 0.05 s is mostly filtered out before it shows in the reward.
 # gamma and gae_lambda are the baseline's per-second horizons (0.99^5, 0.95^5); n_steps
 # 256 with batch 64 keeps 4 minibatches per update. An episode is 80 steps, so returns are
 # 1/5 of the 0.05 s configs' for the same speed: compare speeds, not returns.
