@@ -240,6 +240,13 @@ def header(title: str, info: dict[str, str], command: str) -> list[str]:
     return lines + [""]
 
 
+def write_report(name: str, title: str, info: dict[str, str], lines: list[str]) -> Path:
+    """``benchmarks/results/<name>.md``: the :func:`header` (title, this command, machine) and ``lines``."""
+    path = RESULTS / f"{name}.md"
+    path.write_text("\n".join(header(title, info, command_line()) + lines) + "\n")
+    return path
+
+
 def fmt(value: Any, digits: int = 3) -> str:
     """Compact cell text: floats with ``digits`` significant digits, None/nan as blank."""
     if value is None:

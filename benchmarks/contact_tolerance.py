@@ -21,7 +21,7 @@ import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym import build_scene, load_config
 from cilia_gym.radau import RadauSolver
 
-from .common import ROOT, announce_machine, command_line, header
+from .common import announce_machine, write_report
 from .reference import load
 
 TOLERANCES = (1e-8, 1e-6, 1e-5, 1e-4, 1e-3)
@@ -74,8 +74,7 @@ def main() -> None:
         lines.append(f"| {tolerance:g} | {wall:.2f} s, {steps}, {switches} | {error:.1e} "
                      f"| {zero[0]:.2f} s, {zero[1]}, {zero[2]} | {random[0]:.2f} s, {random[1]}, {random[2]} |")
         print(lines[-1], flush=True)
-    report = header("Contact-switching hysteresis", info, command_line()) + lines
-    (ROOT / "benchmarks" / "results" / "contact_tolerance.md").write_text("\n".join(report) + "\n")
+    write_report("contact_tolerance", "Contact-switching hysteresis", info, lines)
 
 
 if __name__ == "__main__":

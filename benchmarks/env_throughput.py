@@ -19,7 +19,7 @@ import gymnasium as gym
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
 
-from .common import ROOT, announce_machine, command_line, header
+from .common import announce_machine, write_report
 
 FAST = {"velocity_error_time": 1.0}  # the env's speed-for-accuracy option (see CiliaBotEnv)
 MOMENT_10 = {"max_moment": 10.0}  # the moment agent configs' action scale
@@ -77,8 +77,7 @@ def main() -> None:
                                   for _ in range(args.repeats))
         lines.append(f"| {env_id} | {kwargs or ''} | {policy} | {rate:.1f} | {rate * 0.05:.1f} | {rate2:.1f} |")
         print(lines[-1], flush=True)
-    report = header("Env throughput", info, command_line()) + lines
-    (ROOT / "benchmarks" / "results" / "env_throughput.md").write_text("\n".join(report) + "\n")
+    write_report("env_throughput", "Env throughput", info, lines)
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 
-from .common import ROOT, announce_machine, command_line, header
+from .common import announce_machine, write_report
 
 THESIS_TARGET = -0.5  # rad/s, the thesis omega as a rate-mode action (max_rate = 1 rad/s)
 
@@ -86,8 +86,7 @@ def main() -> None:
         slope = statistics.median(r[1] for r in results)
         lines.append(f"| {control_dt:g} | {correlation:.3f} | {slope:.4f} |")
         print(lines[-1], flush=True)
-    report = header("Rate-mode exploration", info, command_line()) + lines
-    (ROOT / "benchmarks" / "results" / "rate_exploration.md").write_text("\n".join(report) + "\n")
+    write_report("rate_exploration", "Rate-mode exploration", info, lines)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ import gymnasium as gym
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import ThesisPolicy
 
-from .common import RESULTS, announce_machine, command_line, header
+from .common import announce_machine, write_report
 
 
 def main() -> None:
@@ -41,7 +41,7 @@ def main() -> None:
     lines = [f"Frame {frame.shape[1]} x {frame.shape[0]} px. Median over {args.frames} steps: env.step "
              f"{step_ms:.2f} ms, env.render {render_ms:.2f} ms (render / step = {render_ms / step_ms:.1f})."]
     print(lines[0])
-    (RESULTS / "render_speed.md").write_text("\n".join(header("Render speed", info, command_line()) + lines) + "\n")
+    write_report("render_speed", "Render speed", info, lines)
 
 
 if __name__ == "__main__":

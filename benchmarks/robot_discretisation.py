@@ -20,7 +20,7 @@ from cilia_gym import build_scene
 from cilia_gym.scene import tip_positions
 from cilia_gym.simulate import simulate
 
-from .common import RESULTS, announce_machine, command_line, header, log
+from .common import RESULTS, announce_machine, log, write_report
 
 NODES = (3, 5, 9, 17)
 FINEST = 33
@@ -56,8 +56,7 @@ def main(argv: list[str] | None = None) -> None:
              "", "| n | state size | wall [s] | steps | body error / distance | max tip error [m] |", "|---|---|---|---|---|---|"]
     lines += [f"| {n} | {odes} | {wall:.2f} | {steps} | {be:.1e} | {te:.1e} |" for n, odes, wall, steps, be, te in rows]
     print("\n".join(lines))
-    (RESULTS / "robot_discretisation.md").write_text(
-        "\n".join(header("Robot discretisation error against cost", info, command_line()) + lines) + "\n")
+    write_report("robot_discretisation", "Robot discretisation error against cost", info, lines)
     from cilia_gym.plotting import subplots
 
     figure, axes = subplots(figsize=(6.0, 4.5))

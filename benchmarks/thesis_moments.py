@@ -17,7 +17,7 @@ from cilia_gym import build_scene
 from cilia_gym.scene import basal_rates
 from cilia_gym.simulate import simulate
 
-from .common import RESULTS, announce_machine, command_line, header
+from .common import announce_machine, write_report
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -37,8 +37,7 @@ def main(argv: list[str] | None = None) -> None:
              "", f"The maximum is at t = {at:g} s (Kp omega = {scene.config.controller.kp * scene.config.controller.omega:g} N m "
              "for legs at rest)."]
     print("\n".join(lines))
-    (RESULTS / "thesis_moments.md").write_text("\n".join(header("Thesis controller base moments", info,
-                                                                command_line()) + lines) + "\n")
+    write_report("thesis_moments", "Thesis controller base moments", info, lines)
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ from cilia_gym import load_config
 from cilia_gym.envs.ciliabot import CiliaBotEnv
 from cilia_gym.scene import basal_angles, tip_positions
 
-from .common import ROOT, announce_machine, command_line, header
+from .common import announce_machine, write_report
 from .reference import HERE
 
 SETTINGS = [  # (rtol = atol, velocity_error_time)
@@ -149,10 +149,9 @@ def main() -> None:
             f"| {np.median(errors['tip']):.1e} / {errors['tip'].max():.1e} |"
         )
         print(lines[-1], flush=True)
-    report = header(f"One-step (transition) error under random actions, {args.action_mode} mode", info,
-                    command_line()) + lines
     suffix = f"_M{args.max_moment:g}" if args.action_mode == "moment" else ""
-    (ROOT / "benchmarks" / "results" / f"transition_error_{args.action_mode}{suffix}.md").write_text("\n".join(report) + "\n")
+    write_report(f"transition_error_{args.action_mode}{suffix}",
+                 f"One-step (transition) error under random actions, {args.action_mode} mode", info, lines)
 
 
 if __name__ == "__main__":
