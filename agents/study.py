@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from .evaluate import evaluate_policy_metrics
@@ -31,7 +32,6 @@ ROOT = Path(__file__).resolve().parent
 MODELS, RESULTS = ROOT / "models", ROOT / "results"
 #: what a committed run directory needs (``agents.train`` writes them, evaluations under eval/)
 RUN_FILES = ("model.zip", "vecnormalize.pkl", "env.json", "train_summary.json", "eval/evaluations.npz")
-DEFAULT_CONTROL_DT = 0.05  # s, the registered envs' control period
 GIF_FRAME_SECONDS = 0.2  # simulated time between GIF frames
 
 
@@ -203,7 +203,8 @@ def run_study(study: str, episodes: int, seed: int) -> str:
         speeds = [summary["forward_speed"]["mean"] for summary in model_summaries]
         fastest = directories[int(np.argmax(speeds))] / "model.zip"
         # about 5 frames per simulated second, played back in real time
-        stride = max(1, round(GIF_FRAME_SECONDS / env_kwargs.get("control_dt", DEFAULT_CONTROL_DT)))
+        control_dt = env_kwargs.get("control_dt", gym.spec(env_id).kwargs["control_dt"])
+        stride = max(1, round(GIF_FRAME_SECONDS / control_dt))
         evaluate_policy_metrics(env_id, env_kwargs, str(fastest), 1, seed, video=RESULTS / f"{study}.gif",
                                 video_stride=stride)
         lines += ["", f"![best learned gait]({study}.gif)"]
