@@ -54,6 +54,7 @@ DENSE = np.array(
 )
 NEWTON_MAXITER = 10  # Hairer uses 7; the P-law nonlinearity converges slowly (contraction ~0.5) but surely
 MIN_FACTOR = 0.2
+FIRST_STEP_REJECTION_FACTOR = 0.1
 MAX_FACTOR = 10.0
 SIMULTANEOUS = 1e-6  # step fraction within which contact events count as simultaneous
 MAX_IMMEDIATE_SWITCHES = 4
@@ -343,7 +344,11 @@ def radau_integrate(
             scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
             error_norm = rms_norm(error / scale)
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
-            if rejected and error_norm > 1.0:
+            # Hairer's RADAU5 filters the estimate once more on a rejected step *and* on the
+            # first step after a (re)start or a contact switch (scipy does only the former):
+            # there the stiff components jump to their new quasi-steady values, and the
+            # unfiltered estimate reports that jump as error.
+            if (rejected or not have_dense) and error_norm > 1.0:
                 error = newton_solve(
                     model, blocks, factor_real, MU_REAL / h, rhs_in_mode(model, inputs, y + error, contact_mode) + ze
                 )
@@ -355,8 +360,13 @@ def radau_integrate(
             if not np.isfinite(error_norm):
                 error_norm = np.inf
             if error_norm > 1.0:
-                factor = predict_factor(h_abs, h_abs_old, error_norm, error_norm_old)
-                h_abs *= max(MIN_FACTOR, safety * factor)
+                if have_dense:
+                    factor = predict_factor(h_abs, h_abs_old, error_norm, error_norm_old)
+                    h_abs *= max(MIN_FACTOR, safety * factor)
+                else:
+                    # as RADAU5: a rejected first step after a (re)start or a switch shrinks
+                    # tenfold; the asymptotic h^4 prediction does not hold across the jump
+                    h_abs *= FIRST_STEP_REJECTION_FACTOR
                 factor_h = -1.0
                 rejected = True
                 stats[STAT_REJECTED] += 1

@@ -265,6 +265,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         density=leg.density,
         bending_rigidity=leg.bending_rigidity,
         damping=leg.damping,
+        internal_damping=leg.internal_damping,
         filament_spacing=leg.filament_spacing,
         penalty_lambda=config.penalty.lambda_,
         penalty_eta=config.penalty.eta,

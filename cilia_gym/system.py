@@ -58,6 +58,7 @@ class Model(NamedTuple):
     density: float
     bending_rigidity: float
     damping: float
+    internal_damping: float  # Kelvin-Voigt time c of the bending [s]
     filament_spacing: float
     penalty_lambda: float
     penalty_eta: float
@@ -191,7 +192,7 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
             for i in range(m):
                 for j in range(m):
                     mass[i, j] = model.density * model.leg_mass[i, j]
-        add_bending(q, model.bending, model.bending_rigidity, force, dq, with_jacobian)
+        add_bending(q, v, model.bending, model.bending_rigidity, model.internal_damping, force, dq, dv, with_jacobian)
         if model.damping != 0.0:
             add_viscous_damping(v, model.leg_mass, model.damping, force, dv, with_jacobian)
         if model.has_gravity:

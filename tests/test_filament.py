@@ -51,6 +51,28 @@ def bending_frequencies(nodes):
     return np.sort(np.sqrt(np.linalg.eigvals(stiffness).real))
 
 
+def test_kelvin_voigt_damping_gives_each_bending_mode_the_ratio_c_omega_over_2():
+    """Stiffness-proportional damping: eigenvalues -c w^2/2 +- i w sqrt(1 - (c w/2)^2) of
+    the transverse linearisation, with w the undamped frequencies."""
+    c = 2e-3
+    scene = build_scene("free_vibration", ["leg.nodes=9", "initial.perturbation=0.0", f"leg.internal_damping={c}"])
+    jac = dense_jacobian(scene.model, scene.inputs, scene.y0)
+    nq = scene.n_positions
+    transverse = np.array([i for i in range(nq) if (i + scene.model.first_dof) % 4 in (0, 1)])
+    block = np.ix_(transverse, transverse)
+    stiffness, damping = -jac[nq:, :nq][block], -jac[nq:, nq:][block]
+    first_order = np.block([[np.zeros_like(stiffness), np.eye(len(transverse))], [-stiffness, -damping]])
+    eigenvalues = np.linalg.eigvals(first_order)
+    undamped = bending_frequencies(9)
+    for omega in undamped[:2]:
+        ratio = c * omega / 2
+        expected = -ratio * omega + 1j * omega * np.sqrt(1 - ratio**2)
+        assert np.min(np.abs(eigenvalues - expected)) < 1e-6 * omega
+    # the mesh's highest bending mode is overdamped: all its eigenvalues are real
+    assert c * undamped[-1] / 2 > 1
+    assert np.max(np.abs(eigenvalues.imag)) < undamped[-1] * 0.5
+
+
 def test_clamped_free_frequencies_converge_at_fourth_order():
     exact = np.array([clamped_free_frequency(k, 1.0, 1.0, 50.0) for k in (1, 2)])
     errors = []
@@ -123,6 +145,7 @@ def test_straight_leg_with_internal_shear_stays_finite():
         ("cantilever_tip_load", ["penalty.mode=local"]),
         ("cantilever_tip_load", ["penalty.mode=global"]),
         ("internally_driven", ["gravity.g=9.81"]),
+        ("cantilever_tip_load", ["penalty.mode=local", "leg.internal_damping=1e-3"]),
     ],
 )
 def test_filament_jacobian_matches_finite_differences(name, overrides):

@@ -7,22 +7,30 @@ from numba import njit
 
 
 @njit(cache=True)
-def add_bending(q, bending, bending_rigidity, force, dforce_dq, with_jacobian):
-    """Elastic bending, K_M int r''.dr'' ds (Eq. 3.35 / A.9 with Q_i = K_M).
+def add_bending(q, v, bending, bending_rigidity, internal_damping, force, dforce_dq, dforce_dv, with_jacobian):
+    """Elastic bending K_M int r''.dr'' ds (Eq. 3.35 / A.9 with Q_i = K_M), with an optional
+    Kelvin-Voigt internal damping of the bending strain rate: K_M c int rdot''.dr'' ds.
 
     Linear in q: the thesis energy K_M/2 |r''|^2 equals K_M/2 kappa^2 on an
-    inextensible leg.
+    inextensible leg. The damping term is not in the thesis (c = 0 reproduces it): it is the
+    material's own dissipation (a bending moment K_M (kappa + c kappadot)), which gives a
+    bending mode of frequency omega the damping ratio c omega / 2. It damps the FE mesh's
+    highest modes, which no output needs, strongly and the low modes hardly (docs/numerics.md).
     """
     m = q.shape[0]
     for i in range(m):
         acc = 0.0
         for j in range(m):
-            acc += bending[i, j] * q[j]
+            acc += bending[i, j] * (q[j] + internal_damping * v[j])
         force[i] -= bending_rigidity * acc
     if with_jacobian:
         for i in range(m):
             for j in range(m):
                 dforce_dq[i, j] -= bending_rigidity * bending[i, j]
+        if internal_damping != 0.0:
+            for i in range(m):
+                for j in range(m):
+                    dforce_dv[i, j] -= bending_rigidity * internal_damping * bending[i, j]
 
 
 @njit(cache=True)
