@@ -264,7 +264,7 @@ def write_report(args, info, rows_a, rows_b, ref_rtol, ref_note, rows_first) -> 
     if rows_first:
         lines += ["## First call (numba compilation or cache load)", "",
                   f"`python -c` in fresh processes, one after the other: build the n = {BASE_NODES} scene and "
-                  "simulate 0.01 s; `first call` is `result.compile_s` (for radau the first `radau_integrate` "
+                  "simulate 0.01 s; `first call` is `result.compile_s` (for radau the first `integrate_robot` "
                   "call, for scipy the first `rhs` + `dense_jacobian` calls). The first process compiles if the "
                   "on-disk cache is stale, the second loads the cache.", ""]
         lines += markdown_table(rows_first, COLUMNS_FIRST) + [""]

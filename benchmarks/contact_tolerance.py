@@ -19,7 +19,7 @@ import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym import build_scene, load_config
-from cilia_gym.radau import RadauSolver
+from cilia_gym.solver import RadauSolver
 
 from .common import announce_machine, write_report
 from .reference import load

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 from cilia_gym import build_scene
-from cilia_gym.radau import RadauSolver
+from cilia_gym.solver import RadauSolver
 sc = build_scene("thesis", ["controller.mode=none"])
 model = sc.model._replace(has_base_moment=True)
 rng = np.random.default_rng(0)

@@ -20,7 +20,7 @@ Each run is bounded:
   chunk starts with the previous chunk's mean step instead of its last (truncated) one,
   which keeps the step count close to a single call's (thesis 5 s: 222 vs 228);
 * a total cap of ``--max-steps`` integrator steps (status ``max steps``);
-* a failure of the solver must be a :class:`~cilia_gym.radau.SimulationDiverged` with its
+* a failure of the solver must be a :class:`~cilia_gym.solver.SimulationDiverged` with its
   ``time`` and ``cause``; anything else is recorded as ``error`` (a bug).
 
 Recorded per case: status, time reached, wall time of the integration, steps, rejected
@@ -68,7 +68,7 @@ import numpy as np
 
 from cilia_gym import build_scene
 from cilia_gym.energy import mechanical_energy
-from cilia_gym.radau import RadauSolver, SimulationDiverged
+from cilia_gym.solver import RadauSolver, SimulationDiverged
 from cilia_gym.fem import hermite_shape
 from cilia_gym.scene import Scene, basal_rates, inextensibility_measure
 from cilia_gym.system import contact_gaps, evaluate, free_contacts, rhs, unpack_state
@@ -289,9 +289,9 @@ def all_cases() -> list[Case]:
 
 
 def conservative_twin(scene: Scene):
-    """(model, inputs) without damping, mu, friction, P-law and given moments, and the
+    """(model, inputs) without damping (viscous and internal), mu, friction, P-law and given moments, and the
     model without mu only (to split off the penalty dissipator's power)."""
-    model = scene.model._replace(damping=0.0, penalty_mu=0.0, contact_nu=0.0,
+    model = scene.model._replace(damping=0.0, internal_damping=0.0, penalty_mu=0.0, contact_nu=0.0,
                                  has_rate_control=False, has_base_moment=False)
     inputs = scene.inputs._replace(base_moment=np.zeros_like(scene.inputs.base_moment),
                                    rate_gain=np.zeros_like(scene.inputs.rate_gain))
@@ -308,11 +308,11 @@ def nonconservative_power(scene: Scene, twin, y: np.ndarray, mode: np.ndarray | 
     full = evaluate(model, scene.inputs, y, False, mode)
     cons = evaluate(twin[0], twin[1], y, False, mode)
     _, v_legs, _, body_v = unpack_state(model, y)
-    p_nc = float(np.sum((full[0] - cons[0]) * v_legs) + np.dot(full[5] - cons[5], body_v))
+    p_nc = float(np.sum((full.leg_force - cons.leg_force) * v_legs) + np.dot(full.body_force - cons.body_force, body_v))
     if model.penalty_mu == 0.0:
         return p_nc, 0.0
     no_mu = evaluate(twin[2], scene.inputs, y, False, mode)
-    return p_nc, float(np.sum((full[0] - no_mu[0]) * v_legs))
+    return p_nc, float(np.sum((full.leg_force - no_mu.leg_force) * v_legs))
 
 
 def component_name(scene: Scene, index: int) -> str:

@@ -287,7 +287,7 @@ def write_report(args, info, rows_first, rows_a, note_a, rows_b, rows_c) -> None
     if rows_first:
         lines += ["## First call (numba compilation or cache load)", "",
                   "`python -c` in two fresh processes, one after the other: build the thesis scene and simulate "
-                  "0.01 s; `first call` is `result.compile_s` (first `radau_integrate` call). The first process "
+                  "0.01 s; `first call` is `result.compile_s` (first `integrate_robot` call). The first process "
                   "compiles if the on-disk cache is stale; the second one loads the cache.", ""]
         lines += markdown_table(rows_first, COLUMNS_FIRST) + [""]
     if rows_a:

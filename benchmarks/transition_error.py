@@ -42,8 +42,8 @@ SEED = 0
 
 
 def make_env(action_mode: str, rtol: float, atol: float, velocity_error_time: float,
-             contact_tolerance: float = 1e-5, max_moment: float = 50.0) -> CiliaBotEnv:
-    config = load_config("thesis", {"solver.contact_tolerance": contact_tolerance})
+             contact_tolerance: float = 1e-5, max_moment: float = 50.0, overrides: dict | None = None) -> CiliaBotEnv:
+    config = load_config("thesis", {"solver.contact_tolerance": contact_tolerance, **(overrides or {})})
     return CiliaBotEnv(config, action_mode=action_mode, rtol=rtol, atol=atol, velocity_error_time=velocity_error_time,
                        episode_seconds=1e6, reset_noise_scale=0.0, max_moment=max_moment)
 
@@ -65,19 +65,25 @@ def trajectory(env: CiliaBotEnv, steps: int) -> tuple[np.ndarray, str]:
     return np.array(states), ""
 
 
-def reference(action_mode: str, seconds: float, rtol: float, max_moment: float) -> dict:
+def overrides_suffix(overrides: dict) -> str:
+    """File-name part naming the config overrides (e.g. ``_leg.internal_damping0.001``)."""
+    return "".join(f"_{key}{value:g}" for key, value in sorted(overrides.items()))
+
+
+def reference(action_mode: str, seconds: float, rtol: float, max_moment: float, overrides: dict) -> dict:
     scale = f"_M{max_moment:g}" if action_mode == "moment" else ""
-    path = HERE / f"random_{action_mode}{scale}_T{seconds:g}_rtol{rtol:g}.npz"
+    path = HERE / f"random_{action_mode}{scale}{overrides_suffix(overrides)}_T{seconds:g}_rtol{rtol:g}.npz"
     if path.exists():
         data = np.load(path)
         return {"states": data["states"], "meta": json.loads(str(data["meta"]))}
     steps = int(round(seconds / 0.05))
-    env = make_env(action_mode, rtol, rtol * 1e-3, 0.0, contact_tolerance=1e-8, max_moment=max_moment)
+    env = make_env(action_mode, rtol, rtol * 1e-3, 0.0, contact_tolerance=1e-8, max_moment=max_moment, overrides=overrides)
     start = time.perf_counter()
     (states, ended), wall, solver_steps = trajectory(env, steps), time.perf_counter() - start, env._solver.stats.steps
     check = transition_errors(make_env(action_mode, 10 * rtol, 1e-2 * rtol, 0.0, contact_tolerance=1e-8,
-                                       max_moment=max_moment), states)
-    meta = {"action_mode": action_mode, "max_moment": max_moment, "seconds": seconds, "rtol": rtol, "atol": rtol * 1e-3,
+                                       max_moment=max_moment, overrides=overrides), states)
+    meta = {"action_mode": action_mode, "max_moment": max_moment, "overrides": overrides, "seconds": seconds,
+            "rtol": rtol, "atol": rtol * 1e-3,
             "contact_tolerance": 1e-8, "wall_s": wall, "steps": solver_steps, "ended_early": ended,
             "check_rtol": 10 * rtol,
             "check_max_body_transition_error": float(check["body"].max())}
@@ -117,15 +123,19 @@ def main() -> None:
     parser.add_argument("--max-moment", type=float, default=50.0, help="moment mode: action scale [N m]")
     parser.add_argument("--settings", default=",".join(f"{r:g}:{v:g}" for r, v in SETTINGS),
                         help="'rtol:velocity_error_time,...' to compare (rtol = atol)")
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help="config override for the reference and every setting, e.g. leg.internal_damping=1e-3")
     args = parser.parse_args()
+    overrides = {key: float(value) for key, value in (item.split("=", 1) for item in args.overrides)}
     info = announce_machine()
-    ref = reference(args.action_mode, args.seconds, args.reference_rtol, args.max_moment)
+    ref = reference(args.action_mode, args.seconds, args.reference_rtol, args.max_moment, overrides)
     states = ref["states"]
     scene = make_env(args.action_mode, 1e-2, 1e-2, 1.0).scene
     body = np.array([scene.legs_state(state)[2][:2] for state in states])
     motion = np.median(np.linalg.norm(np.diff(body, axis=0), axis=1))
     peak_velocity = np.max(np.abs(states[:, scene.n_positions:]))
-    scale = f" with |M0| <= {args.max_moment:g} N m" if args.action_mode == "moment" else ""
+    scale = (f" with |M0| <= {args.max_moment:g} N m" if args.action_mode == "moment" else "") + "".join(
+        f", {key} = {value:g}" for key, value in overrides.items())
     lines = [
         f"Action mode {args.action_mode!r}{scale}. Reference: rtol {ref['meta']['rtol']:g}, {ref['meta']['steps']} integrator steps, "
         f"{len(states) - 1} control steps{' (episode ended: ' + ref['meta']['ended_early'] + ')' if ref['meta']['ended_early'] else ''}, "
@@ -141,7 +151,7 @@ def main() -> None:
     print("\n".join(lines), flush=True)
     for rtol, velocity_error_time in [tuple(float(x) for x in item.split(":")) for item in args.settings.split(",")]:
         errors = transition_errors(make_env(args.action_mode, rtol, rtol, velocity_error_time,
-                                            max_moment=args.max_moment), states)
+                                            max_moment=args.max_moment, overrides=overrides), states)
         lines.append(
             f"| {rtol:g} | {velocity_error_time:g} | {1e3 * errors['wall_per_step']:.1f} "
             f"| {np.median(errors['body']):.1e} / {errors['body'].max():.1e} "
@@ -149,7 +159,7 @@ def main() -> None:
             f"| {np.median(errors['tip']):.1e} / {errors['tip'].max():.1e} |"
         )
         print(lines[-1], flush=True)
-    suffix = f"_M{args.max_moment:g}" if args.action_mode == "moment" else ""
+    suffix = (f"_M{args.max_moment:g}" if args.action_mode == "moment" else "") + overrides_suffix(overrides)
     write_report(f"transition_error_{args.action_mode}{suffix}",
                  f"One-step (transition) error under random actions, {args.action_mode} mode", info, lines)
 

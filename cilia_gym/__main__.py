@@ -7,7 +7,7 @@ import json
 import sys
 
 from .config import SOLVER_METHODS, ConfigError, load_config
-from .radau import SimulationDiverged
+from .solver import SimulationDiverged
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -443,7 +443,7 @@ def render_frame(scene, y, figure=None, show: bool = False):
     """One frame of the robot at state ``y`` as an (H, W, 3) uint8 array (for the env's
     ``render``). Reuses ``figure`` (returned) between calls. ``show`` draws it in a pyplot
     window (the user's interactive backend), for ``render_mode="human"``."""
-    from .radau import SolverStats
+    from .solver import SolverStats
     from .simulate import SimulationResult
 
     result = SimulationResult(scene, np.array([0.0]), np.asarray(y)[None, :], SolverStats(), 0.0, "radau", 0.0, 0.0)

@@ -1,30 +1,41 @@
-"""Adaptive Radau IIA (order 5) for M(q) qdd = F(q, qdot), with structured linear algebra.
+"""Adaptive Radau IIA of order 5 (Hairer & Wanner's RADAU5), in numba, generic over the system.
 
-Why Radau IIA: the robot's spectrum holds strongly damped modes (the P-law, ~1e6 1/s;
-the penalty damping 2 eta mu = 17,500 1/s) *and* lightly damped high-frequency modes close
-to the imaginary axis (axial and bending modes of the legs). Radau IIA is L-stable and
-stiffly accurate, so it damps the first kind and stays accurate on the second with large
-steps; BDF of order > 2 is not A-stable near the imaginary axis and is forced to tiny
-steps there (see README, benchmarks/).
+Why Radau IIA: the robot's spectrum holds strongly damped modes (the P-law, ~1e6 1/s; the
+penalty damping 2 eta mu = 17,500 1/s) *and* lightly damped high-frequency modes close to
+the imaginary axis (the legs' axial and bending modes). Radau IIA is L-stable and stiffly
+accurate, so it damps the first kind and stays accurate on the second with large steps; BDF
+of order > 2 is not A-stable near the imaginary axis (docs/numerics.md).
 
-The step-size controller, error estimate, Newton iteration and dense output follow
-Hairer & Wanner, Solving ODEs II, Sec. IV.8 as implemented in scipy's ``Radau``. What
-differs is the linear algebra: each Newton system (c I - J) of the first-order system is
-reduced to the positions, E(c) = c^2 M - c dF/dv - dF/dq (size nq instead of 2 nq), and
-solved by block elimination over legs (:mod:`cilia_gym.linalg`). The whole step loop runs
-in numba (one call per integration interval), so Python overhead is paid once per call.
+The integrator follows Hairer & Wanner, Solving ODEs II, Sec. IV.8, and its layout follows
+scipy's ``integrate/_ivp/radau.py``: a collocation solve (:func:`solve_collocation`), an
+error estimate (:func:`estimate_error`), a dense-output polynomial (:func:`dense_coefficients`,
+:func:`dense_state`), a step-size rule (:func:`predict_factor`) and a driver
+(:func:`integrate`) that also handles events. It never sees the equations: it calls the
+functions a system registers for its model type (:func:`register_system`), so the same kernels integrate the robot
+(:func:`cilia_gym.system.integrate_robot`) and the textbook problems of the tests.
+
+Beyond scipy's Radau:
+
+* RADAU5's rules for the first step after a (re)start or an event: the error estimate is
+  filtered a second time, and a rejection shrinks the step tenfold.
+* The Newton matrix may be *refreshed* at every iterate (the system's ``refresh``): the robot
+  re-evaluates only the P-law's Jacobian there, which costs a refactorization of a small
+  interface system, not of the whole matrix.
+* Contact switches are events: the mode of every event function is held fixed within a step
+  (a smooth right-hand side), switches are located on the dense output and the step is
+  redone up to them.
 """
 
 from __future__ import annotations
 
-import threading
-import time
-from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.core.errors import TypingError
+from numba.extending import overload
 
-from .system import contact_flags, contact_gaps, newton_blocks, newton_factor, newton_solve, rhs_in_mode
+from .linalg import lu_factor, lu_solve
 
 S6 = 6**0.5
 NODES = np.array([(4 - S6) / 10, (4 + S6) / 10, 1.0])
@@ -52,128 +63,17 @@ DENSE = np.array(
         [1 / 3, -8 / 3, 10 / 3],
     ]
 )
-NEWTON_MAXITER = 10  # Hairer uses 7; the P-law nonlinearity converges slowly (contraction ~0.5) but surely
+NEWTON_MAXITER = 10  # Hairer uses 7; the P-law nonlinearity converges slowly but surely
 MIN_FACTOR = 0.2
-FIRST_STEP_REJECTION_FACTOR = 0.1
 MAX_FACTOR = 10.0
-SIMULTANEOUS = 1e-6  # step fraction within which contact events count as simultaneous
+FIRST_STEP_REJECTION_FACTOR = 0.1
+SIMULTANEOUS = 1e-6  # step fraction within which events count as simultaneous
 MAX_IMMEDIATE_SWITCHES = 4
 NEWTON_CAP_SHRINK = 0.7
 NEWTON_CAP_GROWTH = 1.1
+EPS = 2.220446049250313e-16
 
-
-class SimulationDiverged(RuntimeError):
-    """The integration cannot continue; ``time`` and ``cause`` say where and why."""
-
-    def __init__(self, message: str, time: float, cause: str):
-        super().__init__(message)
-        self.time = time
-        self.cause = cause
-
-
-@dataclass
-class SolverStats:
-    steps: int = 0
-    rejected: int = 0
-    rhs_evals: int = 0
-    jac_evals: int = 0
-    factorizations: int = 0
-    linear_solves: int = 0
-    newton_failures: int = 0
-    contact_switches: int = 0
-    wall_s: float = 0.0
-
-    def as_dict(self) -> dict:
-        return dict(self.__dict__)
-
-
-@njit(cache=True)
-def rms_norm(x):
-    return np.sqrt(np.mean(x * x))
-
-
-@njit(cache=True)
-def collocation(
-    model, inputs, contact_mode, y, h, z0, scale, tol, blocks, factor_real, factor_complex, mu_real, mu_complex, ti, t_matrix
-):
-    """Simplified Newton iteration of the 3-stage collocation system.
-
-    Returns (converged, iterations, Z (3, n), rate, rhs evaluations)."""
-    n = y.shape[0]
-    c_real = mu_real / h
-    c_complex = mu_complex / h
-    w = ti @ z0
-    z = z0.copy()
-    f = np.empty((3, n))
-    dw = np.empty((3, n))
-    dw_norm_old = -1.0
-    rate = -1.0
-    converged = False
-    evals = 0
-    iterations = 0
-    for k in range(NEWTON_MAXITER):
-        iterations = k + 1
-        finite = True
-        for i in range(3):
-            f[i] = rhs_in_mode(model, inputs, y + z[i], contact_mode)
-            evals += 1
-            if not np.all(np.isfinite(f[i])):
-                finite = False
-        if not finite:
-            break
-        f_real = ti[0, 0] * f[0] + ti[0, 1] * f[1] + ti[0, 2] * f[2] - c_real * w[0]
-        f_complex = (
-            (ti[1, 0] + 1j * ti[2, 0]) * f[0] + (ti[1, 1] + 1j * ti[2, 1]) * f[1] + (ti[1, 2] + 1j * ti[2, 2]) * f[2]
-        ) - c_complex * (w[1] + 1j * w[2])
-        dw_real = newton_solve(model, blocks, factor_real, c_real, f_real)
-        dw_complex = newton_solve(model, blocks, factor_complex, c_complex, f_complex.astype(np.complex128))
-        dw[0] = dw_real
-        dw[1] = dw_complex.real
-        dw[2] = dw_complex.imag
-        dw_norm = rms_norm((dw / scale).ravel())
-        if dw_norm_old >= 0.0:
-            rate = dw_norm / dw_norm_old
-        if rate >= 0.0 and (rate >= 1.0 or rate ** (NEWTON_MAXITER - k) / (1.0 - rate) * dw_norm > tol):
-            break
-        w += dw
-        z = t_matrix @ w
-        if dw_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dw_norm < tol):
-            converged = True
-            break
-        dw_norm_old = dw_norm
-    return converged, iterations, z, rate, evals
-
-
-
-@njit(cache=True)
-def predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
-    """Predictive (Gustafsson) step-size factor; ``h_abs_old < 0`` means no history."""
-    if error_norm_old < 0.0 or h_abs_old < 0.0 or error_norm == 0.0:
-        multiplier = 1.0
-    else:
-        multiplier = h_abs / h_abs_old * (error_norm_old / error_norm) ** 0.25
-    if error_norm == 0.0:
-        return MAX_FACTOR
-    return min(1.0, multiplier) * error_norm**-0.25
-
-
-@njit(cache=True)
-def initial_step(model, inputs, contact_mode, y, f, rtol, atol):
-    """Hairer's starting-step heuristic (scipy's select_initial_step for order 5)."""
-    scale = atol + np.abs(y) * rtol
-    d0 = rms_norm(y / scale)
-    d1 = rms_norm(f / scale)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    f1 = rhs_in_mode(model, inputs, y + h0 * f, contact_mode)
-    d2 = rms_norm((f1 - f) / scale) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** 0.25
-    return min(100.0 * h0, h1)
-
-
-# status codes of radau_integrate
+# status of integrate()
 OK = 0
 STEP_UNDERFLOW = 1
 NON_FINITE = 2
@@ -185,8 +85,291 @@ STATUS_TEXT = {
     MAX_STEPS: "max steps",
     SINGULAR: "singular Newton matrix",
 }
-# indices of the statistics array
-STAT_STEPS, STAT_REJECTED, STAT_RHS, STAT_JAC, STAT_LU, STAT_SOLVES, STAT_NEWTON_FAIL, STAT_SWITCHES = range(8)
+
+
+# --- the system interface ----------------------------------------------------------------
+# The integrator calls seven functions of the system it integrates. A system registers them
+# for the class of its ``model`` (a NamedTuple) with :func:`register_system`; numba binds
+# each call statically when it compiles the integrator for that model type (an
+# ``overload``), so the compiled integrator is specialised per system and stays cacheable
+# (dispatchers passed as values would make it uncacheable).
+#
+#   rhs(model, inputs, y, mode) -> y'
+#   jacobian(model, inputs, y, mode) -> J, in any form that factor and solve understand
+#   factor(model, J, c) -> F, a factorization of (c I - J) with a boolean field ``ok``
+#   refresh(model, inputs, F, c, y) -> F updated at the state y (or F itself)
+#   solve(model, J, F, c, b) -> x with (c I - J) x = b
+#   gaps(model, y) -> (E,) event functions: >= 0 means "on"
+#   modes(model, y) -> (E,) int8 mode (1 on, 0 off) of each event function, from the state
+#
+# ``model`` and ``inputs`` are passed through untouched; ``mode`` holds each event's side
+# fixed within a step; factor, refresh and solve are called with real and complex c and b.
+
+SYSTEM_FUNCTIONS = ("rhs", "jacobian", "factor", "refresh", "solve", "gaps", "modes")
+_SYSTEMS: dict = {}
+
+
+def register_system(model_class, **functions) -> None:
+    """Register the numba functions of a system for models of ``model_class``."""
+    missing = [name for name in SYSTEM_FUNCTIONS if name not in functions]
+    unknown = [name for name in functions if name not in SYSTEM_FUNCTIONS]
+    if missing or unknown:
+        raise TypeError(f"register_system: expected the functions {SYSTEM_FUNCTIONS}; missing {missing}, unknown {unknown}")
+    _SYSTEMS[model_class] = functions
+
+
+def _registered(model, name):
+    model_class = getattr(model, "instance_class", None)
+    if model_class not in _SYSTEMS:
+        raise TypingError(f"no system registered for models of type {model} (cilia_gym.radau.register_system)")
+    return _SYSTEMS[model_class][name]
+
+
+def system_rhs(model, inputs, y, mode):
+    raise NotImplementedError("numba only")
+
+
+def system_jacobian(model, inputs, y, mode):
+    raise NotImplementedError("numba only")
+
+
+def system_factor(model, jac, c):
+    raise NotImplementedError("numba only")
+
+
+def system_refresh(model, inputs, factor, c, y):
+    raise NotImplementedError("numba only")
+
+
+def system_solve(model, jac, factor, c, b):
+    raise NotImplementedError("numba only")
+
+
+def system_gaps(model, y):
+    raise NotImplementedError("numba only")
+
+
+def system_modes(model, y):
+    raise NotImplementedError("numba only")
+
+
+@overload(system_rhs)
+def _rhs(model, inputs, y, mode):
+    function = _registered(model, "rhs")
+    return lambda model, inputs, y, mode: function(model, inputs, y, mode)
+
+
+@overload(system_jacobian)
+def _jacobian(model, inputs, y, mode):
+    function = _registered(model, "jacobian")
+    return lambda model, inputs, y, mode: function(model, inputs, y, mode)
+
+
+@overload(system_factor)
+def _factor(model, jac, c):
+    function = _registered(model, "factor")
+    return lambda model, jac, c: function(model, jac, c)
+
+
+@overload(system_refresh)
+def _refresh(model, inputs, factor, c, y):
+    function = _registered(model, "refresh")
+    return lambda model, inputs, factor, c, y: function(model, inputs, factor, c, y)
+
+
+@overload(system_solve)
+def _solve(model, jac, factor, c, b):
+    function = _registered(model, "solve")
+    return lambda model, jac, factor, c, b: function(model, jac, factor, c, b)
+
+
+@overload(system_gaps)
+def _gaps(model, y):
+    function = _registered(model, "gaps")
+    return lambda model, y: function(model, y)
+
+
+@overload(system_modes)
+def _modes(model, y):
+    function = _registered(model, "modes")
+    return lambda model, y: function(model, y)
+
+
+class RadauOptions(NamedTuple):
+    rtol: float
+    atol: float
+    max_step: float
+    max_steps: int  # accepted steps, counted over the life of ``counts``
+    event_tolerance: float  # an event fires once its gap is this far on the other side
+    # second-order systems y = [q, v]: scale the velocity half of the error estimate by
+    # min(1, h / velocity_error_time) (0 = off); a speed-for-accuracy option
+    velocity_error_time: float
+
+
+class RadauStats(NamedTuple):
+    """Counts of one :func:`integrate` call (rejected steps by cause)."""
+
+    steps: int
+    rejected_error: int
+    rejected_newton: int
+    rejected_event: int  # steps redone up to an event
+    rhs_evals: int
+    jac_evals: int
+    factorizations: int  # of (c I - J), real and complex counted separately
+    linear_solves: int
+    newton_iterations: int
+    newton_failures: int  # includes failures retried with a fresh Jacobian
+    event_switches: int
+
+
+class RadauResult(NamedTuple):
+    status: int
+    t: float
+    y: np.ndarray
+    h_abs: float  # the step size proposed for the next step
+    outputs: np.ndarray  # (len(t_out), n)
+    filled: int  # number of outputs filled
+    stats: RadauStats
+
+
+class Collocation(NamedTuple):
+    converged: bool
+    iterations: int
+    z: np.ndarray  # (3, n) stage increments Z_i = Y_i - y
+    rate: float  # estimated contraction of the Newton iteration (-1: unknown)
+    factor_real: object
+    factor_complex: object
+
+
+@njit(cache=True)
+def rms_norm(x):
+    return np.sqrt(np.mean(x * x))
+
+
+@njit(cache=True)
+def transform(matrix, stages):
+    """matrix (3, 3) @ stages (3, n), written out (a BLAS call costs more at this size)."""
+    out = np.empty_like(stages)
+    for i in range(3):
+        out[i] = matrix[i, 0] * stages[0] + matrix[i, 1] * stages[1] + matrix[i, 2] * stages[2]
+    return out
+
+
+@njit(cache=True)
+def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_real, factor_complex):
+    """Simplified Newton iteration of the 3-stage collocation system (Hairer-Wanner IV.8),
+    in the transformed variables W = T^-1 Z; the Newton matrix is refreshed at each iterate
+    at the current end-of-step state y + Z_3."""
+    n = y.shape[0]
+    c_real = MU_REAL / h
+    c_complex = MU_COMPLEX / h
+    w = transform(TI, z0)
+    z = z0.copy()
+    f = np.empty((3, n))
+    dw = np.empty((3, n))
+    dw_norm_old = -1.0
+    rate = -1.0
+    converged = False
+    iterations = 0
+    for k in range(NEWTON_MAXITER):
+        iterations = k + 1
+        finite = True
+        for i in range(3):
+            f[i] = system_rhs(model, inputs, y + z[i], mode)
+            if not np.all(np.isfinite(f[i])):
+                finite = False
+        if not finite:
+            break
+        y_end = y + z[2]
+        factor_real = system_refresh(model, inputs, factor_real, c_real, y_end)
+        factor_complex = system_refresh(model, inputs, factor_complex, c_complex, y_end)
+        f_real = TI[0, 0] * f[0] + TI[0, 1] * f[1] + TI[0, 2] * f[2] - c_real * w[0]
+        f_complex = (
+            (TI[1, 0] + 1j * TI[2, 0]) * f[0] + (TI[1, 1] + 1j * TI[2, 1]) * f[1] + (TI[1, 2] + 1j * TI[2, 2]) * f[2]
+        ) - c_complex * (w[1] + 1j * w[2])
+        dw_complex = system_solve(model, jac, factor_complex, c_complex, f_complex)
+        dw[0] = system_solve(model, jac, factor_real, c_real, f_real)
+        dw[1] = dw_complex.real
+        dw[2] = dw_complex.imag
+        dw_norm = rms_norm((dw / scale).ravel())
+        if dw_norm_old >= 0.0:
+            rate = dw_norm / dw_norm_old
+        if rate >= 0.0 and (rate >= 1.0 or rate ** (NEWTON_MAXITER - k) / (1.0 - rate) * dw_norm > tol):
+            break
+        w += dw
+        z = transform(T, w)
+        if dw_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dw_norm < tol):
+            converged = True
+            break
+        dw_norm_old = dw_norm
+    return Collocation(converged, iterations, z, rate, factor_real, factor_complex)
+
+
+@njit(cache=True)
+def estimate_error(model, inputs, mode, jac, factor_real, h, y, y_new, f, z, options, filter_twice):
+    """Scaled RMS norm of the embedded error estimate (Hairer-Wanner IV.8, Eq. 8.19-8.20);
+    ``filter_twice`` applies (c I - J)^-1 once more when the first estimate fails, as
+    RADAU5 does on the first and on rejected steps. Returns (norm, rhs evaluations, solves)."""
+    n = y.shape[0]
+    c_real = MU_REAL / h
+    ze = (z[0] * ERROR_WEIGHTS[0] + z[1] * ERROR_WEIGHTS[1] + z[2] * ERROR_WEIGHTS[2]) / h
+    scale = options.atol + np.maximum(np.abs(y), np.abs(y_new)) * options.rtol
+    error = system_solve(model, jac, factor_real, c_real, f + ze)
+    velocity_weight = 1.0
+    if options.velocity_error_time > 0.0:
+        velocity_weight = min(1.0, h / options.velocity_error_time)
+        error[n // 2:] *= velocity_weight
+    error_norm = rms_norm(error / scale)
+    rhs_evals = 0
+    solves = 1
+    if filter_twice and error_norm > 1.0:
+        error = system_solve(model, jac, factor_real, c_real, system_rhs(model, inputs, y + error, mode) + ze)
+        error[n // 2:] *= velocity_weight
+        error_norm = rms_norm(error / scale)
+        rhs_evals = 1
+        solves = 2
+    if not np.isfinite(error_norm):
+        error_norm = np.inf
+    return error_norm, rhs_evals, solves
+
+
+@njit(cache=True)
+def predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
+    """Predictive (Gustafsson) step-size factor; ``h_abs_old < 0`` means no history."""
+    if error_norm == 0.0:
+        return MAX_FACTOR
+    if error_norm_old < 0.0 or h_abs_old < 0.0:
+        multiplier = 1.0
+    else:
+        multiplier = h_abs / h_abs_old * (error_norm_old / error_norm) ** 0.25
+    return min(1.0, multiplier) * error_norm**-0.25
+
+
+@njit(cache=True)
+def initial_step(model, inputs, mode, y, f, rtol, atol):
+    """Hairer's starting-step heuristic (scipy's select_initial_step for order 5)."""
+    scale = atol + np.abs(y) * rtol
+    d0 = rms_norm(y / scale)
+    d1 = rms_norm(f / scale)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    f1 = system_rhs(model, inputs, y + h0 * f, mode)
+    d2 = rms_norm((f1 - f) / scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** 0.25
+    return min(100.0 * h0, h1)
+
+
+@njit(cache=True)
+def dense_coefficients(z):
+    """Coefficients q (n, 3) of the collocation polynomial of a step with stages z."""
+    n = z.shape[1]
+    q = np.empty((n, 3))
+    for j in range(n):
+        for c in range(3):
+            q[j, c] = z[0, j] * DENSE[0, c] + z[1, j] * DENSE[1, c] + z[2, j] * DENSE[2, c]
+    return q
 
 
 @njit(cache=True)
@@ -196,15 +379,14 @@ def dense_state(y_old, q, x):
 
 
 @njit(cache=True)
-def locate_event(model, y_old, q, contact, target_sign):
-    """Step fraction in (0, 1] where the gap of ``contact`` first reaches the side
-    ``target_sign`` (+1: into contact, -1: out of contact), by bisection on the dense
-    output of the tentative step."""
+def locate_event(model, y_old, q, event, target_sign):
+    """Step fraction in (0, 1] where event function ``event`` first reaches the side
+    ``target_sign`` (+1: on, -1: off), by bisection on the dense output of the step."""
     low = 0.0
     high = 1.0
     for _ in range(50):
         mid = 0.5 * (low + high)
-        gap = contact_gaps(model, dense_state(y_old, q, mid))[contact]
+        gap = system_gaps(model, dense_state(y_old, q, mid))[event]
         if (gap >= 0.0) == (target_sign > 0):
             high = mid
         else:
@@ -212,24 +394,32 @@ def locate_event(model, y_old, q, contact, target_sign):
     return high
 
 
+@njit(cache=True)
+def first_event(model, y, y_new, q, mode, event_tolerance, fractions):
+    """Step fraction of the earliest event in the step (> 1 if none): an event function
+    beyond ``event_tolerance`` on the other side of its held mode at the step's end."""
+    gaps = system_gaps(model, y_new)
+    first = 2.0
+    for c in range(mode.shape[0]):
+        fractions[c] = 2.0
+        if (mode[c] == 1 and gaps[c] < -event_tolerance) or (mode[c] == 0 and gaps[c] > event_tolerance):
+            fractions[c] = locate_event(model, y, q, c, 1 if mode[c] == 0 else -1)
+            first = min(first, fractions[c])
+    return first
+
+
 @njit(cache=True, nogil=True)
-def radau_integrate(
-    model, inputs, t, y, t_end, t_out, rtol, atol, h_abs, max_step, max_steps, event_tolerance,
-    velocity_error_time, stats, progress
-):
-    """Integrate y' = rhs(y) from t to t_end with inputs held constant.
+def integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress):
+    """Integrate y' = rhs(y) from t to t_end with the inputs held constant.
 
     ``t_out`` (sorted, within [t, t_end]) are the output times (dense output). ``h_abs``
-    <= 0 asks for an automatic first step. ``stats`` (8 ints) is updated in place, and
-    ``progress[0]`` holds the current time (the GIL is released, so another thread can
-    show it).
-    Returns (status, t, y, h_abs, outputs (len(t_out), n), number of outputs filled).
+    <= 0 asks for an automatic first step. ``progress[0]`` holds the current time (the GIL
+    is released, so another thread can show it). Returns a :class:`RadauResult`.
 
-    Contact switches (Eqs. 3.22, 3.52) make the right-hand side non-smooth. The contact set
-    is therefore held fixed within each step (``contact_mode``); when a tentative step
-    ends with a gap beyond ``event_tolerance`` (m) on the other side, the switching time is located on
-    the step's dense output, the step is redone up to that time, and the contact set is
-    switched there, with a fresh Jacobian and step history.
+    Events: the mode of every event function is held fixed within each step; when a
+    tentative step ends with a gap beyond ``options.event_tolerance`` on the other side,
+    the switching time is located on the step's dense output, the step is redone up to
+    that time and the mode switched there, with a fresh Jacobian and no step history.
     """
     n = y.shape[0]
     out = np.empty((t_out.shape[0], n))
@@ -237,34 +427,39 @@ def radau_integrate(
     while filled < t_out.shape[0] and t_out[filled] <= t:
         out[filled] = y
         filled += 1
-    newton_tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, rtol**0.5))
-    contact_mode = contact_flags(model, y)
-    n_contacts = contact_mode.shape[0]
-    switching = np.zeros(n_contacts, dtype=np.bool_)
-    fractions = np.empty(n_contacts)
-    f = rhs_in_mode(model, inputs, y, contact_mode)
-    stats[STAT_RHS] += 1
+    steps = rejected_error = rejected_newton = rejected_event = 0
+    rhs_evals = jac_evals = factorizations = linear_solves = newton_iterations = newton_failures = switches = 0
+    newton_tol = max(10.0 * EPS / options.rtol, min(0.03, options.rtol**0.5))
+    mode = system_modes(model, y)
+    switching = np.zeros(mode.shape[0], dtype=np.bool_)
+    fractions = np.empty(mode.shape[0])
+    f = system_rhs(model, inputs, y, mode)
+    rhs_evals += 1
     if h_abs <= 0.0:
-        h_abs = initial_step(model, inputs, contact_mode, y, f, rtol, atol)
-        stats[STAT_RHS] += 1
-    blocks = newton_blocks(model, inputs, y, contact_mode)
-    stats[STAT_JAC] += 1
+        h_abs = initial_step(model, inputs, mode, y, f, options.rtol, options.atol)
+        rhs_evals += 1
+    jac = system_jacobian(model, inputs, y, mode)
+    jac_evals += 1
     current_jac = True
+    # factor for the step size the first attempt will take (see the step loop)
+    factor_h = min(h_abs, options.max_step)
+    if t + factor_h > t_end or t_end - (t + factor_h) < 1e-6 * factor_h:
+        factor_h = t_end - t
+    factor_real = system_factor(model, jac, MU_REAL / factor_h)
+    factor_complex = system_factor(model, jac, MU_COMPLEX / factor_h)
+    factorizations += 2
     h_abs_old = -1.0
     error_norm_old = -1.0
-    have_dense = False
+    have_dense = False  # False on the first step after a (re)start or a switch
     dense_t = t
     dense_h = 1.0
     dense_y = y.copy()
     dense_q = np.zeros((n, 3))
-    step_q = np.zeros((n, 3))
-    factor_h = -1.0
-    factor_real = newton_factor(model, blocks, 1.0)
-    factor_complex = newton_factor(model, blocks, 1.0 + 0.0j)
-    # Step sizes at which the simplified Newton iteration failed (with a fresh Jacobian):
-    # the nonlinearity, not the error estimate, limits the step there, so growth beyond
-    # that size is relaxed slowly instead of retried at once.
+    # Step sizes at which the simplified Newton iteration failed with a fresh Jacobian: the
+    # nonlinearity, not the error estimate, limits the step there, so growth beyond that
+    # size is relaxed slowly instead of retried at once.
     newton_cap = np.inf
+    status = OK
     while t < t_end:
         if t_end - t <= 100.0 * (np.nextafter(t_end, np.inf) - t_end):
             # a remainder at round-off level (e.g. after an event-truncated step): finish it
@@ -272,25 +467,27 @@ def radau_integrate(
             y = y + (t_end - t) * f
             t = t_end
             break
-        if stats[STAT_STEPS] >= max_steps:
-            return MAX_STEPS, t, y, h_abs, out, filled
+        if steps >= options.max_steps:
+            status = MAX_STEPS
+            break
         min_step = 10.0 * (np.nextafter(t, np.inf) - t)
-        if h_abs > max_step:
-            h_abs = max_step
+        if h_abs > options.max_step:
+            h_abs = options.max_step
             h_abs_old = -1.0
             error_norm_old = -1.0
         elif h_abs < min_step:
             h_abs = min_step
             h_abs_old = -1.0
             error_norm_old = -1.0
-        if h_abs > newton_cap:
-            h_abs = newton_cap
+        h_abs = min(h_abs, newton_cap)
         rejected = False
         truncated = False
         immediate_switches = 0
+        # --- attempt steps until one is accepted ---------------------------------------
         while True:
             if h_abs < min_step:
-                return STEP_UNDERFLOW, t, y, h_abs, out, filled
+                status = STEP_UNDERFLOW
+                break
             t_new = t + h_abs
             # never leave a sliver of the interval for a last step: a step of ~1e-14 s makes
             # the Newton matrix (~1/h^2) round-off dominated and the iteration "diverge"
@@ -302,94 +499,67 @@ def radau_integrate(
             if have_dense:
                 for i in range(3):
                     z0[i] = dense_state(dense_y, dense_q, (t + h * NODES[i] - dense_t) / dense_h) - y
-            scale = atol + np.abs(y) * rtol
-            converged = False
-            n_iter = 0
-            rate = -1.0
-            z = z0
-            while not converged:
+            scale = options.atol + np.abs(y) * options.rtol
+            while True:
                 if factor_h != h:
-                    factor_real = newton_factor(model, blocks, MU_REAL / h)
-                    factor_complex = newton_factor(model, blocks, MU_COMPLEX / h)
-                    stats[STAT_LU] += 2
+                    factor_real = system_factor(model, jac, MU_REAL / h)
+                    factor_complex = system_factor(model, jac, MU_COMPLEX / h)
+                    factorizations += 2
                     factor_h = h
-                    if not (factor_real[0][5] and factor_complex[0][5]):
-                        return SINGULAR, t, y, h_abs, out, filled
-                converged, n_iter, z, rate, evals = collocation(
-                    model, inputs, contact_mode, y, h, z0, scale, newton_tol, blocks, factor_real, factor_complex,
-                    MU_REAL, MU_COMPLEX, TI, T,
-                )
-                stats[STAT_RHS] += evals
-                stats[STAT_SOLVES] += 2 * n_iter
-                if not converged:
-                    stats[STAT_NEWTON_FAIL] += 1
-                    if current_jac:
+                    if not (factor_real.ok and factor_complex.ok):
+                        status = SINGULAR
                         break
-                    blocks = newton_blocks(model, inputs, y, contact_mode)
-                    stats[STAT_JAC] += 1
-                    current_jac = True
-                    factor_h = -1.0
-            if not converged:
+                solution = solve_collocation(
+                    model, inputs, mode, y, h, z0, scale, newton_tol, jac, factor_real, factor_complex
+                )
+                factor_real = solution.factor_real
+                factor_complex = solution.factor_complex
+                rhs_evals += 3 * solution.iterations
+                linear_solves += 2 * solution.iterations
+                newton_iterations += solution.iterations
+                if solution.converged:
+                    break
+                newton_failures += 1
+                if current_jac:
+                    break
+                jac = system_jacobian(model, inputs, y, mode)
+                jac_evals += 1
+                current_jac = True
+                factor_h = -1.0
+            if status != OK:
+                break
+            if not solution.converged:
                 newton_cap = NEWTON_CAP_SHRINK * h
                 h_abs *= 0.5
                 factor_h = -1.0
-                stats[STAT_REJECTED] += 1
+                rejected_newton += 1
                 continue
+            z = solution.z
             y_new = y + z[2]
-            ze = (z[0] * ERROR_WEIGHTS[0] + z[1] * ERROR_WEIGHTS[1] + z[2] * ERROR_WEIGHTS[2]) / h
-            error = newton_solve(model, blocks, factor_real, MU_REAL / h, f + ze)
-            stats[STAT_SOLVES] += 1
-            if velocity_error_time > 0.0:
-                error[n // 2:] *= min(1.0, h / velocity_error_time)
-            scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
-            error_norm = rms_norm(error / scale)
-            safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
-            # Hairer's RADAU5 filters the estimate once more on a rejected step *and* on the
-            # first step after a (re)start or a contact switch (scipy does only the former):
-            # there the stiff components jump to their new quasi-steady values, and the
-            # unfiltered estimate reports that jump as error.
-            if (rejected or not have_dense) and error_norm > 1.0:
-                error = newton_solve(
-                    model, blocks, factor_real, MU_REAL / h, rhs_in_mode(model, inputs, y + error, contact_mode) + ze
-                )
-                stats[STAT_RHS] += 1
-                stats[STAT_SOLVES] += 1
-                if velocity_error_time > 0.0:
-                    error[n // 2:] *= min(1.0, h / velocity_error_time)
-                error_norm = rms_norm(error / scale)
-            if not np.isfinite(error_norm):
-                error_norm = np.inf
+            error_norm, evals, solves = estimate_error(
+                model, inputs, mode, jac, factor_real, h, y, y_new, f, z, options, rejected or not have_dense
+            )
+            rhs_evals += evals
+            linear_solves += solves
+            safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + solution.iterations)
             if error_norm > 1.0:
                 if have_dense:
-                    factor = predict_factor(h_abs, h_abs_old, error_norm, error_norm_old)
-                    h_abs *= max(MIN_FACTOR, safety * factor)
+                    h_abs *= max(MIN_FACTOR, safety * predict_factor(h_abs, h_abs_old, error_norm, error_norm_old))
                 else:
-                    # as RADAU5: a rejected first step after a (re)start or a switch shrinks
-                    # tenfold; the asymptotic h^4 prediction does not hold across the jump
+                    # RADAU5: the h^4 prediction does not hold across a restart or a switch
                     h_abs *= FIRST_STEP_REJECTION_FACTOR
                 factor_h = -1.0
                 rejected = True
-                stats[STAT_REJECTED] += 1
+                rejected_error += 1
                 continue
-            for j in range(n):
-                for c in range(3):
-                    step_q[j, c] = z[0, j] * DENSE[0, c] + z[1, j] * DENSE[1, c] + z[2, j] * DENSE[2, c]
-            # contact events: a gap beyond event_tolerance on the other side of the held contact set
+            step_q = dense_coefficients(z)
             if truncated:
                 break
-            gaps = contact_gaps(model, y_new)
-            first = 2.0
-            for c in range(n_contacts):
-                fractions[c] = 2.0
-                if (contact_mode[c] == 1 and gaps[c] < -event_tolerance) or (
-                    contact_mode[c] == 0 and gaps[c] > event_tolerance
-                ):
-                    fractions[c] = locate_event(model, y, step_q, c, 1 if contact_mode[c] == 0 else -1)
-                    first = min(first, fractions[c])
+            first = first_event(model, y, y_new, step_q, mode, options.event_tolerance, fractions)
             if first > 1.0:
                 break
             # events within SIMULTANEOUS of the first one switch together
-            for c in range(n_contacts):
+            for c in range(mode.shape[0]):
                 switching[c] = fractions[c] <= first + SIMULTANEOUS
             if first * h <= 10.0 * min_step or first * h <= SIMULTANEOUS * h:
                 if immediate_switches >= MAX_IMMEDIATE_SWITCHES:
@@ -398,14 +568,14 @@ def radau_integrate(
                     break
                 # the event sits at the start of the step: switch there and redo the step
                 immediate_switches += 1
-                for c in range(n_contacts):
+                for c in range(mode.shape[0]):
                     if switching[c]:
-                        contact_mode[c] = 1 - contact_mode[c]
-                        stats[STAT_SWITCHES] += 1
-                f = rhs_in_mode(model, inputs, y, contact_mode)
-                blocks = newton_blocks(model, inputs, y, contact_mode)
-                stats[STAT_RHS] += 1
-                stats[STAT_JAC] += 1
+                        mode[c] = 1 - mode[c]
+                        switches += 1
+                f = system_rhs(model, inputs, y, mode)
+                jac = system_jacobian(model, inputs, y, mode)
+                rhs_evals += 1
+                jac_evals += 1
                 current_jac = True
                 factor_h = -1.0
                 have_dense = False
@@ -415,28 +585,31 @@ def radau_integrate(
             h_abs = first * h * (1.0 + 1e-9)
             truncated = True
             factor_h = -1.0
-            stats[STAT_REJECTED] += 1
-
-        recompute_jac = n_iter > 2 and rate > 1e-3
+            rejected_event += 1
+        if status != OK:
+            break
+        # --- accept the step ----------------------------------------------------------
+        recompute_jac = solution.iterations > 2 and solution.rate > 1e-3
         factor = min(MAX_FACTOR, safety * predict_factor(h_abs, h_abs_old, error_norm, error_norm_old))
         if not recompute_jac and factor < 1.2:
-            factor = 1.0
+            factor = 1.0  # keep h, and with it the factorization
         else:
             factor_h = -1.0
         switched = False
         if truncated:
-            for c in range(n_contacts):
+            for c in range(mode.shape[0]):
                 if switching[c]:
-                    contact_mode[c] = 1 - contact_mode[c]
-                    stats[STAT_SWITCHES] += 1
+                    mode[c] = 1 - mode[c]
+                    switches += 1
                     switched = True
-        f_new = rhs_in_mode(model, inputs, y_new, contact_mode)
-        stats[STAT_RHS] += 1
+        f_new = system_rhs(model, inputs, y_new, mode)
+        rhs_evals += 1
         if not (np.all(np.isfinite(y_new)) and np.all(np.isfinite(f_new))):
-            return NON_FINITE, t, y, h_abs, out, filled
+            status = NON_FINITE
+            break
         if recompute_jac or switched:
-            blocks = newton_blocks(model, inputs, y_new, contact_mode)
-            stats[STAT_JAC] += 1
+            jac = system_jacobian(model, inputs, y_new, mode)
+            jac_evals += 1
             current_jac = True
             factor_h = -1.0
         else:
@@ -446,13 +619,13 @@ def radau_integrate(
         dense_t = t
         dense_h = h
         dense_y = y
-        dense_q[:, :] = step_q
+        dense_q = step_q
         t = t_new
         y = y_new
         f = f_new
         h_abs = h_abs * factor
         newton_cap *= NEWTON_CAP_GROWTH
-        stats[STAT_STEPS] += 1
+        steps += 1
         progress[0] = t
         while filled < t_out.shape[0] and t_out[filled] <= t:
             out[filled] = dense_state(dense_y, dense_q, (t_out[filled] - dense_t) / dense_h)
@@ -464,118 +637,54 @@ def radau_integrate(
             error_norm_old = -1.0
         else:
             have_dense = True
-    while filled < t_out.shape[0]:  # only times at the end of the interval remain
-        out[filled] = y
-        filled += 1
-    return OK, t, y, h_abs, out, filled
+    if status == OK:
+        while filled < t_out.shape[0]:  # only times at the end of the interval remain
+            out[filled] = y
+            filled += 1
+    stats = RadauStats(steps, rejected_error, rejected_newton, rejected_event, rhs_evals, jac_evals, factorizations,
+                       linear_solves, newton_iterations, newton_failures, switches)
+    return RadauResult(status, t, y, h_abs, out, filled, stats)
 
 
-def check_inputs(model, inputs) -> None:
-    """Raise ValueError naming the input whose shape or values are wrong."""
-    legs = model.legs
-    expected = {
-        "base_moment": (legs,),
-        "rate_target": (legs,),
-        "rate_gain": (legs,),
-        "shear_resultant": (legs, model.x_dofs.shape[0], model.qp_weight.shape[0]),
-    }
-    for name, shape in expected.items():
-        value = getattr(inputs, name)
-        if not isinstance(value, np.ndarray) or value.shape != shape or value.dtype != np.float64:
-            raise ValueError(f"inputs.{name}: expected a float64 array of shape {shape}, got {np.shape(value)}")
-        if not np.all(np.isfinite(value)):
-            raise ValueError(f"inputs.{name}: expected finite values, got {value.ravel()[:6]}...")
+# --- dense systems: any y' = f(y) with a dense Jacobian (textbook problems, tests) -----------
 
 
-@dataclass
-class RadauSolver:
-    """Radau IIA driver for one scene; inputs may change between :meth:`advance` calls.
+class DenseFactor(NamedTuple):
+    lu: np.ndarray
+    pivots: np.ndarray
+    ok: bool
 
-    Each call integrates with the inputs held constant (zero-order hold) and restarts the
-    step history, because the right-hand side jumps when the inputs change; the last step
-    size is kept.
 
-    ``event_tolerance`` [m] is the hysteresis of contact switching. A tip resting on the
-    terrain oscillates about zero depth by tiny amounts (the penalty contact has no normal
-    damping); with a hysteresis of 1e-8 m every such crossing was an event, and a robot
-    with passive legs spent ~90 % of its steps on them. At the default 1e-5 m the force
-    held across a switch is at most epsilon * 1e-5 (0.01 N for the thesis' epsilon = 1e3,
-    0.1 % of a leg's weight); the 50 s thesis run changes by < 1e-5 of the distance
-    (README, benchmarks/contact_tolerance.py).
-    """
+@njit(cache=True)
+def dense_factor(model, jac, c):
+    """Factor (c I - J) of a dense Jacobian (real or complex c)."""
+    n = jac.shape[0]
+    lu = -(0.0 * c + jac)
+    for i in range(n):
+        lu[i, i] += c
+    pivots = np.empty(n, dtype=np.int64)
+    ok = lu_factor(lu, pivots)
+    return DenseFactor(lu, pivots, ok)
 
-    model: object
-    inputs: object
-    t: float
-    y: np.ndarray
-    rtol: float = 1e-4
-    atol: float = 1e-7
-    max_step: float = np.inf
-    max_steps: int = 1_000_000
-    h_abs: float = 0.0
-    event_tolerance: float = 1e-5
-    velocity_error_time: float = 0.0
-    stats: SolverStats = field(default_factory=SolverStats)
 
-    def __post_init__(self):
-        self.y = np.ascontiguousarray(self.y, dtype=float)
-        self._counts = np.zeros(8, dtype=np.int64)
-        nq = self.model.legs * (self.model.x_dofs.shape[0] * 4 + 4 - self.model.first_dof) + (
-            3 if self.model.body_mode == 2 else 0
-        )
-        if self.y.shape != (2 * nq,):
-            raise ValueError(f"state: expected shape ({2 * nq},) for this scene, got {self.y.shape}")
-        if not np.all(np.isfinite(self.y)):
-            bad = np.flatnonzero(~np.isfinite(self.y))
-            raise ValueError(f"state: expected finite values, got non-finite entries at indices {bad[:10].tolist()}")
-        if not (0 < self.rtol < 1 and self.atol > 0):
-            raise ValueError(f"rtol, atol: expected 0 < rtol < 1 and atol > 0, got {self.rtol}, {self.atol}")
+@njit(cache=True)
+def dense_solve(model, jac, factor, c, b):
+    x = b.copy()
+    lu_solve(factor.lu, factor.pivots, x)
+    return x
 
-    def advance(self, t_end: float, t_out=(), on_progress=None) -> np.ndarray:
-        """Integrate to ``t_end``; return states (len(t_out), n) at the requested times.
 
-        ``on_progress(t)``, if given, is called about ten times a second from this thread
-        while the integration runs in a worker thread (the numba loop releases the GIL).
-        """
-        t_out = np.ascontiguousarray(t_out, dtype=float)
-        if not t_end > self.t:
-            raise ValueError(f"t_end: expected a time after the current t = {self.t}, got {t_end}")
-        if t_out.size and (np.any(np.diff(t_out) < 0) or t_out[0] < self.t or t_out[-1] > t_end):
-            raise ValueError(f"t_out: expected sorted times within [{self.t}, {t_end}]")
-        check_inputs(self.model, self.inputs)
-        progress = np.array([self.t])
-        args = (
-            self.model, self.inputs, float(self.t), self.y, float(t_end), t_out,
-            float(self.rtol), float(self.atol), float(self.h_abs), float(self.max_step), int(self.max_steps),
-            float(self.event_tolerance), float(self.velocity_error_time), self._counts, progress,
-        )
-        start = time.perf_counter()
-        if on_progress is None:
-            status, t, y, h_abs, out, filled = radau_integrate(*args)
-        else:
-            box = []
-            worker = threading.Thread(target=lambda: box.append(radau_integrate(*args)), daemon=True)
-            worker.start()
-            while worker.is_alive():
-                worker.join(0.1)
-                on_progress(float(progress[0]))
-            if not box:
-                raise SimulationDiverged(f"integration thread failed near t = {progress[0]:.6g}", float(progress[0]), "internal error")
-            status, t, y, h_abs, out, filled = box[0]
-            on_progress(float(progress[0]))
-        self.stats.wall_s += time.perf_counter() - start
-        c = self._counts
-        self.stats.steps, self.stats.rejected = int(c[STAT_STEPS]), int(c[STAT_REJECTED])
-        self.stats.rhs_evals, self.stats.jac_evals = int(c[STAT_RHS]), int(c[STAT_JAC])
-        self.stats.factorizations, self.stats.linear_solves = int(c[STAT_LU]), int(c[STAT_SOLVES])
-        self.stats.newton_failures = int(c[STAT_NEWTON_FAIL])
-        self.stats.contact_switches = int(c[STAT_SWITCHES])
-        self.t, self.y, self.h_abs = t, y, h_abs
-        if status != OK:
-            raise SimulationDiverged(
-                f"integration stopped at t = {t:.9g}: {STATUS_TEXT[status]}"
-                + (f" (h = {h_abs:.3g})" if status == STEP_UNDERFLOW else ""),
-                t,
-                STATUS_TEXT[status],
-            )
-        return out
+@njit(cache=True)
+def keep_factor(model, inputs, factor, c, y):
+    """A ``refresh`` that keeps the Newton matrix of the step (plain RADAU5)."""
+    return factor
+
+
+@njit(cache=True)
+def no_gaps(model, y):
+    return np.empty(0)
+
+
+@njit(cache=True)
+def no_modes(model, y):
+    return np.empty(0, dtype=np.int8)

@@ -240,7 +240,8 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
 
     first_dof = 4 if clamped else 0
     free = mesh.dofs - first_dof
-    interface = np.array([0, 2] if not clamped else [], dtype=np.int64)
+    # base position and slope on the interface: see cilia_gym.linalg
+    interface = np.array([0, 1, 2, 3] if not clamped else [], dtype=np.int64)
     interior = np.array([d for d in range(free) if d not in set(interface.tolist())], dtype=np.int64)
     angle = np.radians(leg.clamp_angle)
     tip_direction = np.array([np.sin(angle), -np.cos(angle)])  # perpendicular to the clamped leg
@@ -301,8 +302,8 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         base_moment=np.zeros(legs),
         rate_target=np.full(legs, -config.controller.omega),
         rate_gain=np.full(legs, config.controller.kp if config.controller.mode == "p_law" else 0.0),
-        # a writable copy: a read-only broadcast view is a different numba type (recompiles)
-        shear_resultant=np.array(np.broadcast_to(shear_resultant(mesh, density), (legs,) + mesh.qp_s.shape)),
+        # a C-contiguous copy: a read-only or strided view is a different numba type (recompiles)
+        shear_resultant=np.ascontiguousarray(np.broadcast_to(shear_resultant(mesh, density), (legs,) + mesh.qp_s.shape)),
     )
     y_q = [q_legs[k, first_dof:] for k in range(legs)]
     if body_mode == BODY_FREE:

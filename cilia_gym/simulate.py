@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import ConfigError, SceneConfig
-from .radau import RadauSolver, SolverStats
+from .solver import RadauSolver, SolverStats
 from .scene import Scene, basal_angles, build_scene, inextensibility_measure, max_local_stretch, tip_positions
 from .system import dense_jacobian, rhs
 
@@ -195,7 +195,7 @@ def simulate(
             **({} if solver.method in EXPLICIT_METHODS else {"jac": lambda t, y: dense_jacobian(model, inputs, y)}),
         )
         if not sol.success:
-            from .radau import SimulationDiverged
+            from .solver import SimulationDiverged
 
             raise SimulationDiverged(f"{solver.method} failed at t = {sol.t[-1]:.6g}: {sol.message}", float(sol.t[-1]), sol.message)
         stats = SolverStats(steps=len(sol.t), rhs_evals=sol.nfev, jac_evals=sol.njev, factorizations=sol.nlu)

@@ -23,7 +23,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .linalg import lu_factor, lu_solve, structured_factor, structured_solve
+from .linalg import (
+    BorderedBand, BorderedFactor, LegElimination, add_leg_schur, bordered_add, bordered_factor, bordered_to_dense,
+    bordered_zeros, eliminate_interiors, lu_factor, lu_solve, structured_solve,
+)
+from .radau import integrate, register_system
 from .physics.actuation import add_base_moment, add_rate_controller
 from .physics.body import add_body_inertial_terms, add_point_force_on_body, body_point
 from .physics.contact import body_contact_force, penetration, tip_contact_force
@@ -144,20 +148,53 @@ def attachment_point(model, body_q, i):
     return model.fixed_attachments[i, 0], model.fixed_attachments[i, 1], 0.0, 0.0
 
 
+class Evaluation(NamedTuple):
+    """What :func:`evaluate` returns.
+
+    ``leg_force`` is the complete force on the leg unknowns; ``leg_gradients`` the
+    inextensibility gradients (the mass matrix is rho M + lambda sum g g^T); ``leg_mass``,
+    ``leg_dq``, ``leg_dv`` are assembled only with the Jacobian (else (N, 1, 1)), and hold
+    every leg term except the base actuation (:func:`base_actuation_jacobian`).
+    ``interface_dq`` holds the derivatives of every spring term (including those on a
+    leg's own base unknowns) and of the body's terms; ``body_dv`` the body's damping.
+    """
+
+    leg_force: np.ndarray  # (N, m)
+    leg_gradients: np.ndarray  # (N, C, m)
+    leg_mass: np.ndarray  # (N, m, m)
+    leg_dq: np.ndarray
+    leg_dv: np.ndarray
+    body_force: np.ndarray  # (3,)
+    body_dv: np.ndarray  # (3, 3)
+    interface_dq: BorderedBand  # over the interface unknowns, see interface_size
+    tip_contact: np.ndarray  # (N,) bool
+    body_contact: np.ndarray  # (2,) bool
+
+
+@njit(cache=True)
+def interface_size(model):
+    """(unknowns per leg on the interface p, band unknowns N p, border = body unknowns)."""
+    p = model.interface.shape[0]
+    return p, model.legs * p, 3 if model.body_mode == BODY_FREE else 0
+
+
+@njit(cache=True)
+def empty_interface(model, with_jacobian, dtype):
+    p, n_band, border = interface_size(model)
+    if not with_jacobian:
+        return bordered_zeros(0, 0, 0, 0, dtype)
+    # neighbouring legs couple through their base positions only: bandwidth 2p - 1
+    half_band = max(0, 2 * p - 1)
+    return bordered_zeros(n_band, border, half_band, half_band, dtype)
+
+
 @njit(cache=True)
 def evaluate(model, inputs, y, with_jacobian, contact_mode):
-    """Generalised forces, mass matrices and (optionally) their derivatives.
+    """Generalised forces, mass matrices and (optionally) their derivatives (an
+    :class:`Evaluation`).
 
     ``contact_mode`` (N + 2 int8: leg tips, then body corners P1, P2) is -1 to decide each
     contact from the state, or 0/1 to hold it off/on (see :func:`contact_gaps`).
-
-    Returns (leg_force (N, m), leg_gradients (N, C, m), leg_mass, leg_dq, leg_dv (N, m, m),
-    body_force (3,), interface_mass, interface_dq, interface_dv (nI, nI),
-    tip_contact (N,) bool, body_contact (2,) bool). ``leg_force`` is the complete force on
-    the leg unknowns; ``leg_gradients`` the inextensibility gradients (the mass matrix is
-    rho M + lambda sum g g^T); ``leg_mass`` is assembled only with the Jacobian. The
-    interface arrays hold the body's own terms and the derivatives of every spring term
-    (including those on a leg's own base unknowns).
     """
     m = leg_dofs(model)
     legs = model.legs
@@ -168,13 +205,10 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
     leg_mass = np.empty((legs, jm, jm))
     leg_dq = np.zeros((legs, jm, jm))
     leg_dv = np.zeros((legs, jm, jm))
-    p = model.interface.shape[0]
     body = 3 if model.body_mode == BODY_FREE else 0
-    n_interface = legs * p + body
     body_force = np.zeros(3)
-    interface_mass = np.zeros((n_interface, n_interface))
-    interface_dq = np.zeros((n_interface, n_interface))
-    interface_dv = np.zeros((n_interface, n_interface))
+    body_dv = np.zeros((3, 3))
+    interface_dq = empty_interface(model, with_jacobian, np.float64)
     tip_contact = np.zeros(legs, dtype=np.bool_)
     body_contact = np.zeros(2, dtype=np.bool_)
     tip = m - 4
@@ -209,10 +243,12 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
         )
         if model.has_tip_load:
             add_tip_load(model.tip_force[0], model.tip_force[1], tip, force)
+        # the base actuation's Jacobian is kept apart (base_actuation_jacobian): the
+        # integrator refreshes it inside the Newton iteration
         if model.has_base_moment:
-            add_base_moment(q, inputs.base_moment[k], force, dq, with_jacobian)
+            add_base_moment(q, inputs.base_moment[k], force, dq, False)
         if model.has_rate_control and inputs.rate_gain[k] != 0.0:
-            add_rate_controller(q, v, inputs.rate_target[k], inputs.rate_gain[k], force, dq, dv, with_jacobian)
+            add_rate_controller(q, v, inputs.rate_target[k], inputs.rate_gain[k], force, dq, dv, False)
         if model.has_tip_contact:
             fx, fy, touching = tip_contact_force(
                 q[tip], q[tip + 2], v[tip], v[tip + 2], model.terrain,
@@ -232,16 +268,9 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
         add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq, with_jacobian)
 
     if body == 3:
-        b0 = legs * p
-        bf = body_force
-        bdq = interface_dq[b0:b0 + 3, b0:b0 + 3]
-        bdv = interface_dv[b0:b0 + 3, b0:b0 + 3]
-        interface_mass[b0, b0] = model.body_mass
-        interface_mass[b0 + 1, b0 + 1] = model.body_mass
-        interface_mass[b0 + 2, b0 + 2] = model.body_inertia
         add_body_inertial_terms(
             body_v, model.body_mass, model.damping, model.gravity if model.has_gravity else 0.0,
-            bf, bdv, with_jacobian,
+            body_force, body_dv, with_jacobian,
         )
         if model.has_body_contact:
             for c in range(2):
@@ -252,13 +281,16 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
                 fx, fy, touching = body_contact_force(px, py, model.terrain, model.contact_epsilon, mode, d_pos)
                 body_contact[c] = touching
                 if touching:
-                    add_point_force_on_body(body_q, ox, oy, fx, fy, d_pos, bf, bdq, with_jacobian)
+                    add_point_force_on_body(body_q, ox, oy, fx, fy, d_pos, body_force, interface_dq.corner, with_jacobian)
 
-    return (
-        leg_force, leg_gradients, leg_mass, leg_dq, leg_dv,
-        body_force, interface_mass, interface_dq, interface_dv,
-        tip_contact, body_contact,
-    )
+    return Evaluation(leg_force, leg_gradients, leg_mass, leg_dq, leg_dv, body_force, body_dv, interface_dq,
+                      tip_contact, body_contact)
+
+
+@njit(cache=True)
+def base_position_slot(model, leg, axis):
+    """Interface index of leg ``leg``'s X(0) (axis 0) or Y(0) (axis 1)."""
+    return leg * model.interface.shape[0] + 2 * axis
 
 
 @njit(cache=True)
@@ -266,12 +298,12 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
     """Alpha springs B_1 - leg_1 - ... - leg_N - B_{N+2} and beta springs leg_i - B_{i+1}
     (Eqs. 3.17-3.20); their reactions act on the body points (Eqs. 3.49-3.50).
 
-    Every force lands on leg base unknowns X(0) = q[0], Y(0) = q[2] (interface entries
-    2k, 2k+1) and on the body (interface entries 2N..2N+2).
+    Every force lands on leg base unknowns X(0) = q[0], Y(0) = q[2] and on the body; the
+    derivatives go to the interface system (:func:`base_position_slot`, body last).
     """
     legs = model.legs
     free_body = model.body_mode == BODY_FREE
-    b0 = 2 * legs
+    b0 = legs * model.interface.shape[0]
     stiffness = np.empty((2, 2))
     n_springs = 2 * legs + 1
     for s in range(n_springs):
@@ -307,32 +339,33 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
             # the reaction -F on the attachment point B has dF_B/dB = K as well
             add_point_force_on_body(
                 body_q, model.attachment_offsets[attach, 0], model.attachment_offsets[attach, 1],
-                -fx, -fy, stiffness, body_force, interface_dq[b0:b0 + 3, b0:b0 + 3], with_jacobian,
+                -fx, -fy, stiffness, body_force, interface_dq.corner, with_jacobian,
             )
         if with_jacobian:
             for i in range(2):
+                row_a = base_position_slot(model, leg_a, i)
                 for j in range(2):
-                    interface_dq[2 * leg_a + i, 2 * leg_a + j] += stiffness[i, j]
-            if leg_b >= 0:
-                for i in range(2):
-                    for j in range(2):
-                        interface_dq[2 * leg_a + i, 2 * leg_b + j] -= stiffness[i, j]
-                        interface_dq[2 * leg_b + i, 2 * leg_a + j] -= stiffness[i, j]
-                        interface_dq[2 * leg_b + i, 2 * leg_b + j] += stiffness[i, j]
-            elif free_body:
+                    bordered_add(interface_dq, row_a, base_position_slot(model, leg_a, j), stiffness[i, j])
+                    if leg_b >= 0:
+                        row_b = base_position_slot(model, leg_b, i)
+                        col_b = base_position_slot(model, leg_b, j)
+                        bordered_add(interface_dq, row_a, col_b, -stiffness[i, j])
+                        bordered_add(interface_dq, row_b, base_position_slot(model, leg_a, j), -stiffness[i, j])
+                        bordered_add(interface_dq, row_b, col_b, stiffness[i, j])
+            if leg_b < 0 and free_body:
                 # force on the leg depends on the body through the attachment point:
                 # dF_leg/dq_b = -K dB/dq_b, and the reaction on the body: dQ/dp_leg = -(dB/dq_b)^T K
                 _, _, drx, dry = attachment_point(model, body_q, attach)
                 for i in range(2):
-                    row = 2 * leg_a + i
-                    interface_dq[row, b0] -= stiffness[i, 0]
-                    interface_dq[row, b0 + 1] -= stiffness[i, 1]
-                    interface_dq[row, b0 + 2] -= stiffness[i, 0] * drx + stiffness[i, 1] * dry
+                    row = base_position_slot(model, leg_a, i)
+                    bordered_add(interface_dq, row, b0, -stiffness[i, 0])
+                    bordered_add(interface_dq, row, b0 + 1, -stiffness[i, 1])
+                    bordered_add(interface_dq, row, b0 + 2, -(stiffness[i, 0] * drx + stiffness[i, 1] * dry))
                 for j in range(2):
-                    col = 2 * leg_a + j
-                    interface_dq[b0, col] -= stiffness[0, j]
-                    interface_dq[b0 + 1, col] -= stiffness[1, j]
-                    interface_dq[b0 + 2, col] -= drx * stiffness[0, j] + dry * stiffness[1, j]
+                    col = base_position_slot(model, leg_a, j)
+                    bordered_add(interface_dq, b0, col, -stiffness[0, j])
+                    bordered_add(interface_dq, b0 + 1, col, -stiffness[1, j])
+                    bordered_add(interface_dq, b0 + 2, col, -(drx * stiffness[0, j] + dry * stiffness[1, j]))
 
 
 @njit(cache=True)
@@ -402,114 +435,207 @@ def rhs_in_mode(model, inputs, y, contact_mode):
     """:func:`rhs` with the contact set held as given by ``contact_mode``."""
     free, body, nq = state_sizes(model)
     f0 = model.first_dof
-    (leg_force, leg_gradients, _, _, _, body_force, interface_mass, _, _, _, _) = evaluate(
-        model, inputs, y, False, contact_mode
-    )
-    acceleration = leg_accelerations(model, leg_force, leg_gradients)
+    evaluation = evaluate(model, inputs, y, False, contact_mode)
+    acceleration = leg_accelerations(model, evaluation.leg_force, evaluation.leg_gradients)
     out = np.empty(2 * nq)
     out[:nq] = y[nq:]
     for k in range(model.legs):
         for i in range(free):
             out[nq + k * free + i] = acceleration[k, f0 + i]
     if body == 3:
-        b0 = model.legs * model.interface.shape[0]
+        inertia = body_inertia_diagonal(model)
         for a in range(3):
-            out[nq + model.legs * free + a] = body_force[a] / interface_mass[b0 + a, b0 + a]
+            out[nq + model.legs * free + a] = evaluation.body_force[a] / inertia[a]
     return out
 
 
 @njit(cache=True)
-def newton_blocks(model, inputs, y, contact_mode):
-    """Jacobian of the explicit ODE in factored-friendly form.
+def body_inertia_diagonal(model):
+    return np.array([model.body_mass, model.body_mass, model.body_inertia])
 
-    Returns (leg_mass, leg_dv, leg_stiffness) restricted to the free unknowns (N, mf, mf)
-    and (interface_mass, interface_dv, interface_stiffness) where
-    ``stiffness = dF/dq - d(M a)/dq`` so that the ODE Jacobian is
-    [[0, I], [M^-1 stiffness, M^-1 dF/dv]].
+
+class NewtonBlocks(NamedTuple):
+    """The Jacobian of the explicit ODE in the form the structured solver uses.
+
+    The ODE Jacobian is [[0, I], [M^-1 K, M^-1 D]] with ``K = dF/dq - d(M a)/dq`` (the
+    stiffness) and ``D = dF/dv``; here M, D, K are split into dense leg blocks on each
+    leg's free unknowns, the interface terms (springs, body), and the base actuation on the
+    base slopes X'(0), Y'(0) (the P-law and base moments), which :func:`refresh_factor`
+    re-evaluates inside the Newton iteration.
     """
+
+    leg_mass: np.ndarray  # (N, mf, mf)
+    leg_dv: np.ndarray
+    leg_stiffness: np.ndarray
+    body_dv: np.ndarray  # (b, b), b = body unknowns
+    interface_stiffness: BorderedBand
+    base_dq: np.ndarray  # (N, 2, 2) over (X'(0), Y'(0))
+    base_dv: np.ndarray
+
+
+@njit(cache=True)
+def newton_blocks(model, inputs, y, contact_mode):
+    """:class:`NewtonBlocks` at the state y."""
     f0 = model.first_dof
-    (leg_force, leg_gradients, leg_mass, leg_dq, leg_dv, _, interface_mass, interface_dq, interface_dv, _, _) = (
-        evaluate(model, inputs, y, True, contact_mode)
-    )
-    acceleration = leg_accelerations(model, leg_force, leg_gradients)
+    evaluation = evaluate(model, inputs, y, True, contact_mode)
+    leg_dq = evaluation.leg_dq
+    acceleration = leg_accelerations(model, evaluation.leg_force, evaluation.leg_gradients)
     q_legs, _, _, _ = unpack_state(model, y)
     for k in range(model.legs):
         subtract_mass_derivative(
             q_legs[k], acceleration[k], model.x_dofs, model.y_dofs, model.qp_weight, model.dphi,
             model.slope_element, model.constraint_elements, model.penalty_lambda, leg_dq[k],
         )
-    return (
-        np.ascontiguousarray(leg_mass[:, f0:, f0:]),
-        np.ascontiguousarray(leg_dv[:, f0:, f0:]),
+    _, _, border = interface_size(model)
+    base_dq, base_dv = base_actuation_jacobian(model, inputs, y)
+    return NewtonBlocks(
+        np.ascontiguousarray(evaluation.leg_mass[:, f0:, f0:]),
+        np.ascontiguousarray(evaluation.leg_dv[:, f0:, f0:]),
         np.ascontiguousarray(leg_dq[:, f0:, f0:]),
-        interface_mass,
-        interface_dv,
-        interface_dq,
+        np.ascontiguousarray(evaluation.body_dv[:border, :border]),
+        evaluation.interface_dq,
+        base_dq,
+        base_dv,
     )
 
 
+BASE_SLOPES = (1, 3)  # local indices of X'(0), Y'(0), where base moments act (Eq. 3.25)
+
+
 @njit(cache=True)
-def interface_positions(model):
-    """(N, p) position of each leg's interface unknowns in the interface system."""
-    p = model.interface.shape[0]
-    out = np.empty((model.legs, p), dtype=np.int64)
-    for k in range(model.legs):
-        for j in range(p):
-            out[k, j] = k * p + j
-    return out
+def base_actuation_jacobian(model, inputs, y):
+    """dF/dq and dF/dv of the base moments and the P-law on each leg's base slopes
+    (X'(0), Y'(0)): two (N, 2, 2) arrays (Eqs. 3.21, 3.25). Zero for a clamped base."""
+    legs = model.legs
+    dq = np.zeros((legs, 2, 2))
+    dv = np.zeros((legs, 2, 2))
+    if model.first_dof != 0 or not (model.has_base_moment or model.has_rate_control):
+        return dq, dv
+    free, _, nq = state_sizes(model)
+    force = np.zeros(4)
+    local_dq = np.zeros((4, 4))
+    local_dv = np.zeros((4, 4))
+    for k in range(legs):
+        # the kernels read only the base node's unknowns: views, no copies
+        q = y[k * free:k * free + 4]
+        v = y[nq + k * free:nq + k * free + 4]
+        local_dq[:, :] = 0.0
+        local_dv[:, :] = 0.0
+        if model.has_base_moment:
+            add_base_moment(q, inputs.base_moment[k], force, local_dq, True)
+        if model.has_rate_control and inputs.rate_gain[k] != 0.0:
+            add_rate_controller(q, v, inputs.rate_target[k], inputs.rate_gain[k], force, local_dq, local_dv, True)
+        for a in range(2):
+            for b in range(2):
+                dq[k, a, b] = local_dq[BASE_SLOPES[a], BASE_SLOPES[b]]
+                dv[k, a, b] = local_dv[BASE_SLOPES[a], BASE_SLOPES[b]]
+    return dq, dv
+
+
+class NewtonFactor(NamedTuple):
+    """A factorization of E(c) = c^2 M - c D - K (see :func:`newton_factor`)."""
+
+    e_legs: np.ndarray  # (N, mf, mf) leg blocks of E(c)
+    legs: LegElimination
+    interface_without_actuation: BorderedBand  # interface Schur complement before the base actuation
+    interface: BorderedFactor
+    base_dv: np.ndarray  # the base actuation's D used in this factor (newton_solve needs it)
+    ok: bool
 
 
 @njit(cache=True)
 def newton_factor(model, blocks, c):
-    """Factor E(c) = c^2 M - c dF/dv - stiffness: the Newton matrix (c I - J) of the
-    first-order system reduced to the positions (multiplied by M)."""
-    leg_mass, leg_dv, leg_stiffness, interface_mass, interface_dv, interface_stiffness = blocks
-    e_legs = c * c * leg_mass - c * leg_dv - leg_stiffness
-    e_interface = c * c * interface_mass - c * interface_dv - interface_stiffness
-    return structured_factor(e_legs, model.interface, model.interior, e_interface, interface_positions(model)), e_legs
+    """Factor E(c) = c^2 M - c D - K, the Newton matrix (c I - J) of the first-order
+    system reduced to the positions (multiplied by M): each leg's interior by its own LU,
+    then the banded-plus-border interface system (:mod:`cilia_gym.linalg`)."""
+    e_legs = c * c * blocks.leg_mass - c * blocks.leg_dv - blocks.leg_stiffness
+    legs = eliminate_interiors(e_legs, model.interface, model.interior)
+    stiffness = blocks.interface_stiffness
+    interface = BorderedBand(-(0.0 * c + stiffness.band), -(0.0 * c + stiffness.cols), -(0.0 * c + stiffness.rows),
+                             -(0.0 * c + stiffness.corner), stiffness.kl, stiffness.ku)
+    add_leg_schur(interface, legs)
+    if interface.corner.shape[0] > 0:
+        inertia = body_inertia_diagonal(model)
+        for a in range(3):
+            interface.corner[a, a] += c * c * inertia[a]
+            for b in range(3):
+                interface.corner[a, b] -= c * blocks.body_dv[a, b]
+    return factor_interface(model, e_legs, legs, interface, c, blocks.base_dq, blocks.base_dv)
+
+
+@njit(cache=True)
+def factor_interface(model, e_legs, legs, interface_without_actuation, c, base_dq, base_dv):
+    """Add the base actuation's -c D - K on the base slopes and factor the interface."""
+    matrix = interface_without_actuation
+    if model.has_base_moment or model.has_rate_control:
+        matrix = BorderedBand(matrix.band.copy(), matrix.cols, matrix.rows, matrix.corner, matrix.kl, matrix.ku)
+        p = model.interface.shape[0]
+        for k in range(model.legs):
+            for a in range(2):
+                for b in range(2):
+                    row = k * p + BASE_SLOPES[a]
+                    col = k * p + BASE_SLOPES[b]
+                    matrix.band[row, col - row + matrix.kl] -= c * base_dv[k, a, b] + base_dq[k, a, b]
+    factor = bordered_factor(matrix)
+    return NewtonFactor(e_legs, legs, interface_without_actuation, factor, base_dv, legs.ok and factor.ok)
+
+
+@njit(cache=True)
+def refresh_factor(model, inputs, factor, c, y):
+    """The factor with the base actuation's Jacobian re-evaluated at the state y: a
+    refactorization of the interface system only (O(N)), the legs' eliminations reused.
+
+    The P-law's stiff direction (Kp on the base slopes) turns with the leg, and a Jacobian
+    frozen at the start of the step makes the simplified Newton iteration converge slowly or
+    not at all (thesis Eq. 3.21); the integrator calls this at every Newton iterate."""
+    if not model.has_rate_control:
+        return factor
+    base_dq, base_dv = base_actuation_jacobian(model, inputs, y)
+    return factor_interface(model, factor.e_legs, factor.legs, factor.interface_without_actuation, c, base_dq, base_dv)
 
 
 @njit(cache=True)
 def newton_solve(model, blocks, factor, c, b):
     """Solve (c I - J) x = b for the first-order system, b = [b_q, b_v] (state layout).
 
-    With J = [[0, I], [A_q, A_v]]: E(c) x_q = M (b_v + c b_q) - dF/dv b_q, x_v = c x_q - b_q.
+    With J = [[0, I], [A_q, A_v]]: E(c) x_q = M (b_v + c b_q) - D b_q, x_v = c x_q - b_q.
     """
-    leg_mass, leg_dv, _, interface_mass, interface_dv, _ = blocks
-    structured, e_legs = factor
     free, body, nq = state_sizes(model)
     legs = model.legs
-    p = model.interface.shape[0]
-    n_interface = legs * p + body
-    rhs_legs = np.zeros((legs, free), dtype=factor[1].dtype)
-    rhs_interface = np.zeros(n_interface, dtype=factor[1].dtype)
+    p, n_band, _ = interface_size(model)
+    dtype = factor.e_legs.dtype
+    rhs_legs = np.zeros((legs, free), dtype=dtype)
+    rhs_interface = np.zeros(n_band + body, dtype=dtype)
     for k in range(legs):
         o = k * free
         for i in range(free):
             acc = 0.0 * c
             for j in range(free):
-                acc += leg_mass[k, i, j] * (b[nq + o + j] + c * b[o + j]) - leg_dv[k, i, j] * b[o + j]
+                acc += blocks.leg_mass[k, i, j] * (b[nq + o + j] + c * b[o + j]) - blocks.leg_dv[k, i, j] * b[o + j]
             rhs_legs[k, i] = acc
+        if model.has_rate_control:
+            for a in range(2):
+                for d in range(2):
+                    rhs_legs[k, BASE_SLOPES[a]] -= factor.base_dv[k, a, d] * b[o + BASE_SLOPES[d]]
         for j in range(p):
             rhs_interface[k * p + j] = rhs_legs[k, model.interface[j]]
     if body == 3:
-        b0 = legs * p
+        inertia = body_inertia_diagonal(model)
         o = legs * free
         for a in range(3):
-            acc = 0.0 * c
+            acc = inertia[a] * (b[nq + o + a] + c * b[o + a])
             for j in range(3):
-                acc += interface_mass[b0 + a, b0 + j] * (b[nq + o + j] + c * b[o + j])
-                acc -= interface_dv[b0 + a, b0 + j] * b[o + j]
-            rhs_interface[b0 + a] = acc
-    structured_solve(e_legs, model.interface, model.interior, interface_positions(model), structured,
+                acc -= blocks.body_dv[a, j] * b[o + j]
+            rhs_interface[n_band + a] = acc
+    structured_solve(factor.e_legs, model.interface, model.interior, factor.legs, factor.interface,
                      rhs_legs, rhs_interface)
-    x = np.empty(2 * nq, dtype=factor[1].dtype)
+    x = np.empty(2 * nq, dtype=dtype)
     for k in range(legs):
         for i in range(free):
             x[k * free + i] = rhs_legs[k, i]
     if body == 3:
         for a in range(3):
-            x[legs * free + a] = rhs_interface[legs * p + a]
+            x[legs * free + a] = rhs_interface[n_band + a]
     for i in range(nq):
         x[nq + i] = c * x[i] - b[i]
     return x
@@ -525,30 +651,38 @@ def dense_jacobian(model, inputs, y):
     free, body, nq = state_sizes(model)
     contact_mode = free_contacts(model)
     blocks = newton_blocks(model, inputs, y, contact_mode)
-    leg_gradients = evaluate(model, inputs, y, False, contact_mode)[1]
-    leg_mass, leg_dv, leg_stiffness, interface_mass, interface_dv, interface_stiffness = blocks
+    leg_gradients = evaluate(model, inputs, y, False, contact_mode).leg_gradients
     legs = model.legs
-    p = model.interface.shape[0]
+    p, n_band, _ = interface_size(model)
     d_q = np.zeros((nq, nq))
     d_v = np.zeros((nq, nq))
-    index = np.empty(legs * p + body, dtype=np.int64)
+    index = np.empty(n_band + body, dtype=np.int64)
     for k in range(legs):
         o = k * free
-        d_q[o:o + free, o:o + free] = leg_stiffness[k]
-        d_v[o:o + free, o:o + free] = leg_dv[k]
+        d_q[o:o + free, o:o + free] = blocks.leg_stiffness[k]
+        d_v[o:o + free, o:o + free] = blocks.leg_dv[k]
+        for a in range(2):
+            for b in range(2):
+                if model.first_dof == 0:
+                    d_q[o + BASE_SLOPES[a], o + BASE_SLOPES[b]] += blocks.base_dq[k, a, b]
+                    d_v[o + BASE_SLOPES[a], o + BASE_SLOPES[b]] += blocks.base_dv[k, a, b]
         for j in range(p):
             index[k * p + j] = o + model.interface[j]
     for a in range(body):
-        index[legs * p + a] = legs * free + a
+        index[n_band + a] = legs * free + a
+    interface_stiffness = bordered_to_dense(blocks.interface_stiffness)
     for i in range(index.shape[0]):
         for j in range(index.shape[0]):
             d_q[index[i], index[j]] += interface_stiffness[i, j]
-            d_v[index[i], index[j]] += interface_dv[i, j]
+    for a in range(body):
+        for b in range(body):
+            d_v[index[n_band + a], index[n_band + b]] += blocks.body_dv[a, b]
     jac = np.zeros((2 * nq, 2 * nq))
     for i in range(nq):
         jac[i, nq + i] = 1.0
     f0 = model.first_dof
     column_force = np.zeros((legs, leg_dofs(model)))
+    inertia = body_inertia_diagonal(model)
     for half in range(2):
         source = d_q if half == 0 else d_v
         for col in range(nq):
@@ -561,7 +695,7 @@ def dense_jacobian(model, inputs, y):
                     jac[nq + k * free + i, half * nq + col] = acceleration[k, f0 + i]
             for a in range(body):
                 row = legs * free + a
-                jac[nq + row, half * nq + col] = source[row, col] / interface_mass[legs * p + a, legs * p + a]
+                jac[nq + row, half * nq + col] = source[row, col] / inertia[a]
     return jac
 
 
@@ -601,3 +735,13 @@ def contact_flags(model, y):
     for i in range(gaps.shape[0]):
         flags[i] = gaps[i] >= 0.0
     return flags
+
+
+register_system(Model, rhs=rhs_in_mode, jacobian=newton_blocks, factor=newton_factor, refresh=refresh_factor,
+                solve=newton_solve, gaps=contact_gaps, modes=contact_flags)
+
+
+@njit(cache=True, nogil=True)
+def integrate_robot(model, inputs, t, y, t_end, t_out, options, h_abs, progress):
+    """:func:`cilia_gym.radau.integrate` on the robot's equations."""
+    return integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress)

@@ -191,9 +191,9 @@ def test_a_new_process_loads_the_integrator_from_the_numba_cache():
     env.step(np.zeros(9, dtype=np.float32))
     script = (
         "import gymnasium as gym, numpy as np, cilia_gym\n"
-        "from cilia_gym.radau import radau_integrate\n"
+        "from cilia_gym.system import integrate_robot\n"
         "env = gym.make('CiliaBot-v0'); env.reset(seed=0); env.step(np.zeros(9, dtype=np.float32))\n"
-        "print(sum(radau_integrate.stats.cache_misses.values()), sum(radau_integrate.stats.cache_hits.values()))\n"
+        "print(sum(integrate_robot.stats.cache_misses.values()), sum(integrate_robot.stats.cache_hits.values()))\n"
     )
     output = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
     misses, hits = map(int, output.split())

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from cilia_gym import ConfigError, build_scene
-from cilia_gym.radau import RadauSolver, SimulationDiverged
+from cilia_gym.solver import RadauSolver, SimulationDiverged
 from cilia_gym.simulate import simulate
 
 SCENE = build_scene("cantilever_gravity")

@@ -8,7 +8,7 @@ from cilia_gym.energy import mechanical_energy
 from cilia_gym.physics.contact import tip_contact_force
 from cilia_gym.physics.filament import add_gravity
 from cilia_gym.physics.springs import spring_force
-from cilia_gym.radau import RadauSolver
+from cilia_gym.solver import RadauSolver
 from cilia_gym.scene import basal_angles, body_geometry, tip_positions
 from cilia_gym.system import contact_flags, contact_gaps, dense_jacobian
 from cilia_gym.testing import finite_difference_jacobian

@@ -20,7 +20,7 @@ from benchmarks.stability import (
     Case, build_case_scene, chattering_cases, extreme_cases, run_case, warm_up, with_moments,
 )
 from cilia_gym import build_scene
-from cilia_gym.radau import RadauSolver, SimulationDiverged
+from cilia_gym.solver import RadauSolver, SimulationDiverged
 
 WALL = 60.0  # per case; every case here takes ~1 s
 

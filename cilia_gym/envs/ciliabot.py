@@ -10,7 +10,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from ..config import SceneConfig, load_config
-from ..radau import RadauSolver, SimulationDiverged
+from ..solver import RadauSolver, SimulationDiverged
 from ..scene import Scene, basal_angles, basal_rates, build_scene, inextensibility_measure, tip_positions
 from ..simulate import neighbour_phase_lags
 from ..system import contact_flags

@@ -1,0 +1,320 @@
+"""The core's cost, measured side by side against an earlier commit (issue: the core at its floor).
+
+    .venv/bin/python -m benchmarks.core_speed [--baseline 9b611e4] [--repeats 3] [--parts thesis,random,kernels,cantilever,scaling]
+
+Every measurement runs in a fresh worker process (this file run as a script) with
+``PYTHONPATH`` pointing at the code under test: this checkout ("new") or a git worktree of
+``--baseline`` ("old", made under /tmp). Old and new runs alternate, so both see the same
+machine; each row gives the median of ``--repeats`` runs and the ratio old / new. Timings are
+the solver's own wall time (compiled kernels; the worker compiles or loads them first).
+
+Parts:
+  thesis      the 50 s thesis run at its default tolerance: wall, steps, rejected steps by
+              cause, Newton iterations, cost per step, and the body error against the rtol 1e-6
+              reference (benchmarks/reference/thesis_T50_rtol1e-06.npz).
+  random      40 env steps (2 s) of seeded random actions: base moments (+-10 N m), shear
+              densities, rate targets; integrator steps per env step and env steps/s, with
+              and without Kelvin-Voigt damping (leg.internal_damping, new code only).
+  kernels     one right-hand side, Jacobian, factorization pair and solve pair on a thesis state.
+  cantilever  cantilever_tip_load, n = 17, local penalty, 10 s, P l^2/K_M = 1, 2, 5, 10:
+              steps, wall, final tip against the static solution (new code; budget per run).
+  scaling     wall per step per leg-node for N = 3 ... 243 legs (n = 5) and n = 3 ... 33 (N = 9).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+SEED = 5
+KV = 1e-3  # the Kelvin-Voigt time tried against the high modes [s]
+
+
+# --------------------------------------------------------------------------- worker side
+
+
+def _thesis(task: dict) -> dict:
+    import numpy as np
+
+    from cilia_gym import build_scene
+    from cilia_gym.simulate import simulate
+
+    scene = build_scene("thesis", task.get("overrides", []))
+    simulate(scene, t_final=0.01, dt_out=0.01)
+    result = simulate(scene, t_final=50.0, dt_out=0.05)
+    stats = result.stats.__dict__ if hasattr(result.stats, "__dict__") else result.stats.as_dict()
+    body = result.body
+    row = {key: value for key, value in stats.items() if isinstance(value, (int, float))}
+    row["us_per_step"] = 1e6 * row["wall_s"] / row["steps"]
+    row["distance"] = float(body[-1, 1] - body[0, 1])
+    reference = HERE / "reference" / "thesis_T50_rtol1e-06.npz"
+    if reference.exists() and not task.get("overrides"):
+        ref = np.load(reference)
+        ref_body = ref["body"]
+        row["body_error_rel"] = float(np.max(np.hypot(*(body[:, :2] - ref_body[:, :2]).T)) / row["distance"])
+    d = result.diagnostics()
+    row["max_abs_V"] = float(np.max(np.abs(d["V"])))
+    row["max_abs_velocity"] = float(np.max(np.abs(d["qdot"])))
+    return row
+
+
+def _random(task: dict) -> dict:
+    import gymnasium as gym
+    import numpy as np
+
+    import cilia_gym  # noqa: F401
+
+    env_id = {"moment": "CiliaBot-v0", "rate": "CiliaBotRate-v0", "shear": "CiliaBotShear-v0"}[task["mode"]]
+    kwargs = {"max_moment": 10.0} if task["mode"] == "moment" else {}
+    if task.get("internal_damping"):
+        kwargs["config_overrides"] = {"leg.internal_damping": task["internal_damping"]}
+    env = gym.make(env_id, **kwargs).unwrapped
+    rng = np.random.default_rng(SEED)
+    env.reset(seed=0)
+    env.step(rng.uniform(-1, 1, env.action_space.shape))  # compile / load the cache
+    rng = np.random.default_rng(SEED)
+    env.reset(seed=0)
+    steps = 40
+    start = time.perf_counter()
+    for done in range(1, steps + 1):
+        _, _, terminated, truncated, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
+        if terminated or truncated:
+            break
+    wall = time.perf_counter() - start
+    stats = env._solver.stats
+    return {"env_steps": done, "integrator_steps_per_env_step": stats.steps / done,
+            "rejected_per_env_step": stats.rejected / done, "env_steps_per_s": done / wall,
+            "ended": info.get("termination_reason", "")}
+
+
+def _kernels(task: dict) -> dict:
+    import numpy as np
+
+    from cilia_gym import build_scene, system
+    from cilia_gym.simulate import simulate
+
+    scene = build_scene("thesis")
+    y = simulate(scene, t_final=1.0, dt_out=1.0).y[-1]
+    model, inputs = scene.model, scene.inputs
+    mode = system.contact_flags(model, y)
+    c_real, c_complex = 3.6378 / 0.01, (2.681 + 3.0504j) / 0.01
+    blocks = system.newton_blocks(model, inputs, y, mode)
+    real = system.newton_factor(model, blocks, c_real)
+    complex_ = system.newton_factor(model, blocks, c_complex)
+    b = np.ones_like(y)
+
+    def timed(fn, count):
+        fn()
+        start = time.perf_counter()
+        for _ in range(count):
+            fn()
+        return 1e6 * (time.perf_counter() - start) / count
+
+    return {
+        "rhs_us": timed(lambda: system.rhs_in_mode(model, inputs, y, mode), 2000),
+        "jacobian_us": timed(lambda: system.newton_blocks(model, inputs, y, mode), 1000),
+        "factor_pair_us": timed(lambda: (system.newton_factor(model, blocks, c_real),
+                                         system.newton_factor(model, blocks, c_complex)), 500),
+        "solve_pair_us": timed(lambda: (system.newton_solve(model, blocks, real, c_real, b),
+                                        system.newton_solve(model, blocks, complex_, c_complex, b + 0j)), 2000),
+    }
+
+
+def _cantilever(task: dict) -> dict:
+    import numpy as np
+
+    from cilia_gym import build_scene
+    from cilia_gym.simulate import simulate
+    from cilia_gym.statics import static_equilibrium
+
+    overrides = [f"load.tip_force={50.0 * task['load']}", "leg.nodes=17", "penalty.mode=local",
+                 f"leg.internal_damping={task['internal_damping']}"]
+    scene = build_scene("cantilever_tip_load", overrides)
+    simulate(scene, t_final=0.01, dt_out=0.01)
+    result = simulate(scene, t_final=10.0, dt_out=1.0)
+    static = static_equilibrium(scene, load_steps=20)
+    tip = scene.legs_state(result.y[-1])[0][0][[-4, -2]]
+    tip_static = scene.legs_state(static)[0][0][[-4, -2]]
+    return {"steps": result.stats.steps, "wall_s": result.stats.wall_s,
+            "tip_error": float(np.max(np.abs(tip - tip_static)))}
+
+
+def _scaling(task: dict) -> dict:
+    from cilia_gym import build_scene
+    from cilia_gym.simulate import simulate
+
+    overrides = [f"robot.legs={task['legs']}", f"leg.nodes={task['nodes']}", "robot.initial_state=metachronal"]
+    scene = build_scene("thesis", overrides)
+    simulate(scene, t_final=0.01, dt_out=0.01)
+    result = simulate(scene, t_final=task["t_final"], dt_out=0.05)
+    s = result.stats
+    return {"steps": s.steps, "wall_s": s.wall_s,
+            "us_per_step_per_leg_node": 1e6 * s.wall_s / s.steps / (task["legs"] * task["nodes"])}
+
+
+WORKERS = {"thesis": _thesis, "random": _random, "kernels": _kernels, "cantilever": _cantilever, "scaling": _scaling}
+
+
+# --------------------------------------------------------------------------- driver side
+
+
+def run_worker(tree: Path, task: dict, timeout: float) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    try:
+        done = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker", json.dumps(task)],
+                              env=env, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return {"failed": f"did not finish in {timeout:g} s"}
+    if done.returncode != 0:
+        return {"failed": done.stderr.strip().splitlines()[-1] if done.stderr.strip() else f"exit {done.returncode}"}
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def baseline_tree(commit: str) -> Path:
+    path = Path("/tmp") / f"cilia_gym_baseline_{commit}"
+    if not path.exists():
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f", str(path), commit],
+                       check=True, capture_output=True)
+    return path
+
+
+def median_rows(rows: list[dict]) -> dict:
+    failed = [row["failed"] for row in rows if "failed" in row]
+    if failed:
+        return {"failed": failed[0]}
+    out = {}
+    for key, value in rows[0].items():
+        out[key] = statistics.median(row[key] for row in rows) if isinstance(value, (int, float)) else value
+    return out
+
+
+def measure(trees: dict, task: dict, repeats: int, timeout: float) -> dict:
+    """{code: median row} with old and new runs interleaved."""
+    runs = {name: [] for name in trees}
+    for _ in range(repeats):
+        for name, tree in trees.items():
+            runs[name].append(run_worker(tree, task, timeout))
+            if "failed" in runs[name][-1]:
+                break
+    return {name: median_rows(rows) for name, rows in runs.items()}
+
+
+def cell(row: dict, key: str, digits: int = 3) -> str:
+    if "failed" in row:
+        return row["failed"]
+    value = row.get(key)
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def ratio(old: dict, new: dict, key: str) -> str:
+    if "failed" in old or "failed" in new or not new.get(key):
+        return "-"
+    return f"{old[key] / new[key]:.2f}"
+
+
+def main() -> None:
+    if len(sys.argv) > 2 and sys.argv[1] == "--worker":
+        task = json.loads(sys.argv[2])
+        print(json.dumps(WORKERS[task["part"]](task)))
+        return
+    sys.path.insert(0, str(ROOT))
+    from benchmarks.common import announce_machine, write_report
+
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--baseline", default="9b611e4", help="commit to compare against")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--parts", default="thesis,random,kernels,cantilever,scaling")
+    args = parser.parse_args()
+    info = announce_machine()
+    parts = args.parts.split(",")
+    both = {"old": baseline_tree(args.baseline), "new": ROOT}
+    new_only = {"new": ROOT}
+    lines = [f"Old = commit {args.baseline}, new = this checkout; medians of {args.repeats} runs, old and new alternating.", ""]
+
+    if "thesis" in parts:
+        result = measure(both, {"part": "thesis"}, args.repeats, 600)
+        kv = measure(new_only, {"part": "thesis", "overrides": [f"leg.internal_damping={KV}"]}, args.repeats, 600)["new"]
+        keys = [("wall_s", "wall [s]"), ("steps", "steps"), ("rejected", "rejected"), ("rejected_error", "error test"),
+                ("rejected_newton", "Newton"), ("rejected_event", "events"), ("newton_failures", "Newton failures"),
+                ("rhs_evals", "rhs"), ("jac_evals", "Jacobians"), ("factorizations", "factorizations"),
+                ("us_per_step", "us per step"), ("distance", "distance [m]"), ("body_error_rel", "max body error / distance"),
+                ("max_abs_V", "max abs V"), ("max_abs_velocity", "max abs velocity entry")]
+        lines += ["## The 50 s thesis run (rtol = atol = 1e-2)", "",
+                  f"| quantity | old | new | old / new | new, leg.internal_damping = {KV:g} s |", "|---|---|---|---|---|"]
+        for key, name in keys:
+            lines.append(f"| {name} | {cell(result['old'], key)} | {cell(result['new'], key)} "
+                         f"| {ratio(result['old'], result['new'], key)} | {cell(kv, key)} |")
+        lines.append("")
+        print("\n".join(lines), flush=True)
+
+    if "random" in parts:
+        lines += ["## Random actions, 40 env steps of 0.05 s (seeded), env default tolerance rtol = atol = 1e-2", "",
+                  "| actions | code | leg.internal_damping [s] | integrator steps per env step | rejected per env step "
+                  "| env steps/s | old / new (env steps/s) |", "|---|---|---|---|---|---|---|"]
+        for mode in ("moment", "shear", "rate"):
+            result = measure(both, {"part": "random", "mode": mode}, args.repeats, 900)
+            kv = measure(new_only, {"part": "random", "mode": mode, "internal_damping": KV}, args.repeats, 900)["new"]
+            label = {"moment": "base moments +-10 N m", "shear": "shear +-500 N/m", "rate": "rate targets +-1 rad/s"}[mode]
+            for code, row, c in (("old", result["old"], 0.0), ("new", result["new"], 0.0), ("new", kv, KV)):
+                speedup = ratio(result["old"], row, "env_steps_per_s")
+                speedup = f"{1 / float(speedup):.2f}" if speedup != "-" else "-"  # env steps/s: higher is better
+                lines.append(f"| {label} | {code} | {c:g} | {cell(row, 'integrator_steps_per_env_step')} "
+                             f"| {cell(row, 'rejected_per_env_step')} | {cell(row, 'env_steps_per_s')} "
+                             f"| {speedup if code == 'new' else ''} |")
+            print("\n".join(lines[-3:]), flush=True)
+        lines.append("")
+
+    if "kernels" in parts:
+        result = measure(both, {"part": "kernels"}, args.repeats, 600)
+        lines += ["## Kernels on a thesis state (9 legs, n = 5), microseconds per call", "",
+                  "| kernel | old | new | old / new |", "|---|---|---|---|"]
+        for key, name in (("rhs_us", "right-hand side"), ("jacobian_us", "Jacobian (newton_blocks)"),
+                          ("factor_pair_us", "real + complex factorization"), ("solve_pair_us", "real + complex solve")):
+            lines.append(f"| {name} | {cell(result['old'], key)} | {cell(result['new'], key)} "
+                         f"| {ratio(result['old'], result['new'], key)} |")
+        lines.append("")
+        print("\n".join(lines[-7:]), flush=True)
+
+    if "cantilever" in parts:
+        lines += ["## cantilever_tip_load, n = 17, local penalty, 10 s, scene tolerance (new code, 300 s budget per run)", "",
+                  "| P l^2 / K_M | leg.internal_damping [s] | steps | wall [s] | final tip - static [m] |",
+                  "|---|---|---|---|---|"]
+        for load in (1, 2, 5, 10):
+            for c in (0.0, KV):
+                row = measure(new_only, {"part": "cantilever", "load": load, "internal_damping": c},
+                              1 if c == 0.0 else args.repeats, 300)["new"]
+                lines.append(f"| {load} | {c:g} | {cell(row, 'steps')} | {cell(row, 'wall_s')} | {cell(row, 'tip_error', 2)} |")
+                print(lines[-1], flush=True)
+        lines.append("")
+
+    if "scaling" in parts:
+        lines += ["## Cost against size (metachronal start, 1 s, rtol = atol = 1e-2; 300 s budget per run)", "",
+                  "| N | n | code | steps | wall [s] | us per step per leg-node |", "|---|---|---|---|---|---|"]
+        sizes = [(3, 5), (9, 5), (27, 5), (81, 5), (243, 5), (9, 3), (9, 9), (9, 17), (9, 33)]
+        for legs, nodes in sizes:
+            result = measure(both, {"part": "scaling", "legs": legs, "nodes": nodes, "t_final": 1.0}, args.repeats, 300)
+            for code in ("old", "new"):
+                row = result[code]
+                lines.append(f"| {legs} | {nodes} | {code} | {cell(row, 'steps')} | {cell(row, 'wall_s')} "
+                             f"| {cell(row, 'us_per_step_per_leg_node')} |")
+            print("\n".join(lines[-2:]), flush=True)
+        lines.append("")
+
+    name = "core_speed" if set(parts) == set(WORKERS) else "core_speed_" + "_".join(parts)
+    write_report(name, "The core against an earlier commit", info, lines)
+
+
+if __name__ == "__main__":
+    main()
