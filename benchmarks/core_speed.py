@@ -96,10 +96,35 @@ def _random(task: dict) -> dict:
 
 
 def _kernels(task: dict) -> dict:
+    """Each kernel called in a compiled loop: no Python call overhead (unboxing the model
+    alone costs ~7 us per call from Python)."""
     import numpy as np
+    from numba import njit
 
     from cilia_gym import build_scene, system
     from cilia_gym.simulate import simulate
+
+    @njit
+    def repeat_rhs(model, inputs, y, mode, count):
+        for _ in range(count):
+            system.rhs_in_mode(model, inputs, y, mode)
+
+    @njit
+    def repeat_jacobian(model, inputs, y, mode, count):
+        for _ in range(count):
+            system.newton_blocks(model, inputs, y, mode)
+
+    @njit
+    def repeat_factor(model, blocks, c_real, c_complex, count):
+        for _ in range(count):
+            system.newton_factor(model, blocks, c_real)
+            system.newton_factor(model, blocks, c_complex)
+
+    @njit
+    def repeat_solve(model, blocks, real, complex_, c_real, c_complex, b, count):
+        for _ in range(count):
+            system.newton_solve(model, blocks, real, c_real, b)
+            system.newton_solve(model, blocks, complex_, c_complex, b + 0j)
 
     scene = build_scene("thesis")
     y = simulate(scene, t_final=1.0, dt_out=1.0).y[-1]
@@ -112,19 +137,16 @@ def _kernels(task: dict) -> dict:
     b = np.ones_like(y)
 
     def timed(fn, count):
-        fn()
+        fn(1)
         start = time.perf_counter()
-        for _ in range(count):
-            fn()
+        fn(count)
         return 1e6 * (time.perf_counter() - start) / count
 
     return {
-        "rhs_us": timed(lambda: system.rhs_in_mode(model, inputs, y, mode), 2000),
-        "jacobian_us": timed(lambda: system.newton_blocks(model, inputs, y, mode), 1000),
-        "factor_pair_us": timed(lambda: (system.newton_factor(model, blocks, c_real),
-                                         system.newton_factor(model, blocks, c_complex)), 500),
-        "solve_pair_us": timed(lambda: (system.newton_solve(model, blocks, real, c_real, b),
-                                        system.newton_solve(model, blocks, complex_, c_complex, b + 0j)), 2000),
+        "rhs_us": timed(lambda n: repeat_rhs(model, inputs, y, mode, n), 5000),
+        "jacobian_us": timed(lambda n: repeat_jacobian(model, inputs, y, mode, n), 2000),
+        "factor_pair_us": timed(lambda n: repeat_factor(model, blocks, c_real, c_complex, n), 2000),
+        "solve_pair_us": timed(lambda n: repeat_solve(model, blocks, real, complex_, c_real, c_complex, b, n), 5000),
     }
 
 
@@ -201,9 +223,8 @@ def measure(trees: dict, task: dict, repeats: int, timeout: float) -> dict:
     runs = {name: [] for name in trees}
     for _ in range(repeats):
         for name, tree in trees.items():
-            runs[name].append(run_worker(tree, task, timeout))
-            if "failed" in runs[name][-1]:
-                break
+            if not any("failed" in row for row in runs[name]):  # a run that failed is not retried
+                runs[name].append(run_worker(tree, task, timeout))
     return {name: median_rows(rows) for name, rows in runs.items()}
 
 
@@ -288,23 +309,23 @@ def main() -> None:
         print("\n".join(lines[-7:]), flush=True)
 
     if "cantilever" in parts:
-        lines += ["## cantilever_tip_load, n = 17, local penalty, 10 s, scene tolerance (new code, 300 s budget per run)", "",
+        lines += ["## cantilever_tip_load, n = 17, local penalty, 10 s, scene tolerance (new code; one run with a 120 s budget at c = 0)", "",
                   "| P l^2 / K_M | leg.internal_damping [s] | steps | wall [s] | final tip - static [m] |",
                   "|---|---|---|---|---|"]
         for load in (1, 2, 5, 10):
             for c in (0.0, KV):
                 row = measure(new_only, {"part": "cantilever", "load": load, "internal_damping": c},
-                              1 if c == 0.0 else args.repeats, 300)["new"]
+                              1 if c == 0.0 else args.repeats, 120 if c == 0.0 else 300)["new"]
                 lines.append(f"| {load} | {c:g} | {cell(row, 'steps')} | {cell(row, 'wall_s')} | {cell(row, 'tip_error', 2)} |")
                 print(lines[-1], flush=True)
         lines.append("")
 
     if "scaling" in parts:
-        lines += ["## Cost against size (metachronal start, 1 s, rtol = atol = 1e-2; 300 s budget per run)", "",
+        lines += ["## Cost against size (metachronal start, 1 s, rtol = atol = 1e-2; 120 s budget per run)", "",
                   "| N | n | code | steps | wall [s] | us per step per leg-node |", "|---|---|---|---|---|---|"]
         sizes = [(3, 5), (9, 5), (27, 5), (81, 5), (243, 5), (9, 3), (9, 9), (9, 17), (9, 33)]
         for legs, nodes in sizes:
-            result = measure(both, {"part": "scaling", "legs": legs, "nodes": nodes, "t_final": 1.0}, args.repeats, 300)
+            result = measure(both, {"part": "scaling", "legs": legs, "nodes": nodes, "t_final": 1.0}, args.repeats, 120)
             for code in ("old", "new"):
                 row = result[code]
                 lines.append(f"| {legs} | {nodes} | {code} | {cell(row, 'steps')} | {cell(row, 'wall_s')} "

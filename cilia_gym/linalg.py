@@ -23,15 +23,22 @@ from numba import njit
 
 
 @njit(cache=True)
+def pivot_size(x):
+    """|Re x| + |Im x|: LAPACK's pivot measure for complex matrices (no square root)."""
+    return abs(x.real) + abs(x.imag)
+
+
+@njit(cache=True)
 def lu_factor(a, pivots):
     """In-place LU with partial pivoting (a = P L U); returns False if singular."""
     n = a.shape[0]
     for k in range(n):
         p = k
-        best = abs(a[k, k])
+        best = pivot_size(a[k, k])
         for i in range(k + 1, n):
-            if abs(a[i, k]) > best:
-                best = abs(a[i, k])
+            size = pivot_size(a[i, k])
+            if size > best:
+                best = size
                 p = i
         pivots[k] = p
         if best == 0.0:
@@ -92,10 +99,11 @@ def band_lu_factor(band, kl, ku, pivots):
         last_row = min(n - 1, k + kl)
         last_col = min(n - 1, k + kl + ku)
         p = k
-        best = abs(band[k, kl])
+        best = pivot_size(band[k, kl])
         for i in range(k + 1, last_row + 1):
-            if abs(band[i, k - i + kl]) > best:
-                best = abs(band[i, k - i + kl])
+            size = pivot_size(band[i, k - i + kl])
+            if size > best:
+                best = size
                 p = i
         pivots[k] = p
         if best == 0.0:
@@ -151,20 +159,6 @@ def bordered_zeros(n, border, kl, ku, dtype):
         np.zeros((n, band_width(kl, ku)), dtype=dtype), np.zeros((n, border), dtype=dtype),
         np.zeros((border, n), dtype=dtype), np.zeros((border, border), dtype=dtype), kl, ku,
     )
-
-
-@njit(cache=True)
-def bordered_add(matrix, i, j, value):
-    """matrix[i, j] += value in the global numbering (band unknowns first, then the border)."""
-    n = matrix.band.shape[0]
-    if i < n and j < n:
-        matrix.band[i, j - i + matrix.kl] += value
-    elif i < n:
-        matrix.cols[i, j - n] += value
-    elif j < n:
-        matrix.rows[i - n, j] += value
-    else:
-        matrix.corner[i - n, j - n] += value
 
 
 @njit(cache=True)

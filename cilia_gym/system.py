@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from .linalg import (
-    BorderedBand, BorderedFactor, LegElimination, add_leg_schur, bordered_add, bordered_factor, bordered_to_dense,
+    BorderedBand, BorderedFactor, LegElimination, add_leg_schur, bordered_factor, bordered_to_dense,
     bordered_zeros, eliminate_interiors, lu_factor, lu_solve, structured_solve,
 )
 from .radau import integrate, register_system
@@ -287,10 +287,12 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
                       tip_contact, body_contact)
 
 
-@njit(cache=True)
-def base_position_slot(model, leg, axis):
-    """Interface index of leg ``leg``'s X(0) (axis 0) or Y(0) (axis 1)."""
-    return leg * model.interface.shape[0] + 2 * axis
+@njit(cache=True, inline="always")
+def base_position_slot(per_leg, leg, axis):
+    """Interface index of leg ``leg``'s X(0) (axis 0) or Y(0) (axis 1), ``per_leg``
+    interface unknowns per leg. (Takes numbers, not the model: passing the model to a
+    small function copies all its fields at every call.)"""
+    return leg * per_leg + 2 * axis
 
 
 @njit(cache=True)
@@ -299,11 +301,12 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
     (Eqs. 3.17-3.20); their reactions act on the body points (Eqs. 3.49-3.50).
 
     Every force lands on leg base unknowns X(0) = q[0], Y(0) = q[2] and on the body; the
-    derivatives go to the interface system (:func:`base_position_slot`, body last).
+    derivatives go to the interface system (:func:`base_position_slot`, the body in the border).
     """
     legs = model.legs
     free_body = model.body_mode == BODY_FREE
-    b0 = legs * model.interface.shape[0]
+    p = model.interface.shape[0]
+    b0 = legs * p
     stiffness = np.empty((2, 2))
     n_springs = 2 * legs + 1
     for s in range(n_springs):
@@ -342,30 +345,32 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
                 -fx, -fy, stiffness, body_force, interface_dq.corner, with_jacobian,
             )
         if with_jacobian:
+            # leg-leg terms sit in the band, leg-body terms in the border (written directly:
+            # this runs for every entry of every spring)
+            band, kl = interface_dq.band, interface_dq.kl
             for i in range(2):
-                row_a = base_position_slot(model, leg_a, i)
+                row_a = base_position_slot(p, leg_a, i)
                 for j in range(2):
-                    bordered_add(interface_dq, row_a, base_position_slot(model, leg_a, j), stiffness[i, j])
+                    col_a = base_position_slot(p, leg_a, j)
+                    band[row_a, col_a - row_a + kl] += stiffness[i, j]
                     if leg_b >= 0:
-                        row_b = base_position_slot(model, leg_b, i)
-                        col_b = base_position_slot(model, leg_b, j)
-                        bordered_add(interface_dq, row_a, col_b, -stiffness[i, j])
-                        bordered_add(interface_dq, row_b, base_position_slot(model, leg_a, j), -stiffness[i, j])
-                        bordered_add(interface_dq, row_b, col_b, stiffness[i, j])
+                        row_b = base_position_slot(p, leg_b, i)
+                        col_b = base_position_slot(p, leg_b, j)
+                        band[row_a, col_b - row_a + kl] -= stiffness[i, j]
+                        band[row_b, col_a - row_b + kl] -= stiffness[i, j]
+                        band[row_b, col_b - row_b + kl] += stiffness[i, j]
             if leg_b < 0 and free_body:
                 # force on the leg depends on the body through the attachment point:
                 # dF_leg/dq_b = -K dB/dq_b, and the reaction on the body: dQ/dp_leg = -(dB/dq_b)^T K
                 _, _, drx, dry = attachment_point(model, body_q, attach)
                 for i in range(2):
-                    row = base_position_slot(model, leg_a, i)
-                    bordered_add(interface_dq, row, b0, -stiffness[i, 0])
-                    bordered_add(interface_dq, row, b0 + 1, -stiffness[i, 1])
-                    bordered_add(interface_dq, row, b0 + 2, -(stiffness[i, 0] * drx + stiffness[i, 1] * dry))
-                for j in range(2):
-                    col = base_position_slot(model, leg_a, j)
-                    bordered_add(interface_dq, b0, col, -stiffness[0, j])
-                    bordered_add(interface_dq, b0 + 1, col, -stiffness[1, j])
-                    bordered_add(interface_dq, b0 + 2, col, -(drx * stiffness[0, j] + dry * stiffness[1, j]))
+                    row = base_position_slot(p, leg_a, i)
+                    interface_dq.cols[row, 0] -= stiffness[i, 0]
+                    interface_dq.cols[row, 1] -= stiffness[i, 1]
+                    interface_dq.cols[row, 2] -= stiffness[i, 0] * drx + stiffness[i, 1] * dry
+                    interface_dq.rows[0, row] -= stiffness[0, i]
+                    interface_dq.rows[1, row] -= stiffness[1, i]
+                    interface_dq.rows[2, row] -= drx * stiffness[0, i] + dry * stiffness[1, i]
 
 
 @njit(cache=True)
@@ -544,11 +549,24 @@ class NewtonFactor(NamedTuple):
 
 
 @njit(cache=True)
+def leg_newton_blocks(blocks, c):
+    """c^2 M - c D - K of every leg, in one pass (no temporaries)."""
+    legs, m, _ = blocks.leg_mass.shape
+    e_legs = np.full((legs, m, m), 0.0 * c)  # real or complex like c
+    c2 = c * c
+    for k in range(legs):
+        for i in range(m):
+            for j in range(m):
+                e_legs[k, i, j] = c2 * blocks.leg_mass[k, i, j] - c * blocks.leg_dv[k, i, j] - blocks.leg_stiffness[k, i, j]
+    return e_legs
+
+
+@njit(cache=True)
 def newton_factor(model, blocks, c):
     """Factor E(c) = c^2 M - c D - K, the Newton matrix (c I - J) of the first-order
     system reduced to the positions (multiplied by M): each leg's interior by its own LU,
     then the banded-plus-border interface system (:mod:`cilia_gym.linalg`)."""
-    e_legs = c * c * blocks.leg_mass - c * blocks.leg_dv - blocks.leg_stiffness
+    e_legs = leg_newton_blocks(blocks, c)
     legs = eliminate_interiors(e_legs, model.interface, model.interior)
     stiffness = blocks.interface_stiffness
     interface = BorderedBand(-(0.0 * c + stiffness.band), -(0.0 * c + stiffness.cols), -(0.0 * c + stiffness.rows),
