@@ -61,6 +61,8 @@ def _thesis(task: dict) -> dict:
         ref_body = ref["body"]
         row["body_error_rel"] = float(np.max(np.hypot(*(body[:, :2] - ref_body[:, :2]).T)) / row["distance"])
     d = result.diagnostics()
+    lags = np.array(result.summary()["final_phase_lags_deg"])
+    row["final_lag_min_deg"], row["final_lag_max_deg"] = float(lags.min()), float(lags.max())
     row["max_abs_V"] = float(np.max(np.abs(d["V"])))
     row["max_abs_velocity"] = float(np.max(np.abs(d["qdot"])))
     return row
@@ -240,7 +242,7 @@ def cell(row: dict, key: str, digits: int = 3) -> str:
 
 
 def ratio(old: dict, new: dict, key: str) -> str:
-    if "failed" in old or "failed" in new or not new.get(key):
+    if "failed" in old or "failed" in new or not new.get(key) or old.get(key) is None:
         return "-"
     return f"{old[key] / new[key]:.2f}"
 
@@ -270,13 +272,16 @@ def main() -> None:
         keys = [("wall_s", "wall [s]"), ("steps", "steps"), ("rejected", "rejected"), ("rejected_error", "error test"),
                 ("rejected_newton", "Newton"), ("rejected_event", "events"), ("newton_failures", "Newton failures"),
                 ("rhs_evals", "rhs"), ("jac_evals", "Jacobians"), ("factorizations", "factorizations"),
-                ("us_per_step", "us per step"), ("distance", "distance [m]"), ("body_error_rel", "max body error / distance"),
+                ("us_per_step", "us per step"), ("distance", "distance [m]"),
+                ("final_lag_min_deg", "smallest neighbour lag at 50 s [deg]"),
+                ("final_lag_max_deg", "largest neighbour lag at 50 s [deg]"), ("body_error_rel", "max body error / distance"),
                 ("max_abs_V", "max abs V"), ("max_abs_velocity", "max abs velocity entry")]
         lines += ["## The 50 s thesis run (rtol = atol = 1e-2)", "",
                   f"| quantity | old | new | old / new | new, leg.internal_damping = {KV:g} s |", "|---|---|---|---|---|"]
         for key, name in keys:
-            lines.append(f"| {name} | {cell(result['old'], key)} | {cell(result['new'], key)} "
-                         f"| {ratio(result['old'], result['new'], key)} | {cell(kv, key)} |")
+            digits = 8 if key == "distance" else 3
+            lines.append(f"| {name} | {cell(result['old'], key, digits)} | {cell(result['new'], key, digits)} "
+                         f"| {ratio(result['old'], result['new'], key)} | {cell(kv, key, digits)} |")
         lines.append("")
         print("\n".join(lines), flush=True)
 

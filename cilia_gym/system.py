@@ -306,7 +306,6 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
     legs = model.legs
     free_body = model.body_mode == BODY_FREE
     p = model.interface.shape[0]
-    b0 = legs * p
     stiffness = np.empty((2, 2))
     n_springs = 2 * legs + 1
     for s in range(n_springs):

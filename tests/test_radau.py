@@ -99,3 +99,26 @@ def test_dense_output_agrees_with_the_integration_restarted_at_an_output_time():
 @pytest.mark.parametrize("error, old, expected", [(0.0, -1.0, 10.0), (1.0, -1.0, 1.0), (16.0, -1.0, 0.5)])
 def test_step_size_factor_is_the_fourth_root_rule_without_history(error, old, expected):
     assert predict_factor(1e-3, -1.0, error, old) == pytest.approx(expected)
+
+
+def test_a_system_must_register_all_seven_functions():
+    from cilia_gym.radau import register_system
+    from cilia_gym.testing import textbook_rhs
+
+    with pytest.raises(TypeError, match=r"missing \['jacobian'"):
+        register_system(TextbookProblem, rhs=textbook_rhs)
+
+
+def test_integrating_a_model_without_a_registered_system_is_a_typing_error():
+    from typing import NamedTuple
+
+    from numba.core.errors import TypingError
+
+    from cilia_gym.radau import RadauOptions, integrate
+
+    class Unregistered(NamedTuple):
+        a: float
+
+    options = RadauOptions(1e-6, 1e-9, np.inf, 100, 0.0, 0.0)
+    with pytest.raises(TypingError, match="no system registered"):
+        integrate(Unregistered(1.0), np.zeros(0), 0.0, np.zeros(2), 1.0, np.zeros(0), options, 0.0, np.zeros(1))
