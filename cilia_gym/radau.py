@@ -11,13 +11,15 @@ scipy's ``integrate/_ivp/radau.py``: a collocation solve (:func:`solve_collocati
 error estimate (:func:`estimate_error`), a dense-output polynomial (:func:`dense_coefficients`,
 :func:`dense_state`), a step-size rule (:func:`predict_factor`) and a driver
 (:func:`integrate`) that also handles events. It never sees the equations: it calls the
-functions a system registers for its model type (:func:`register_system`), so the same kernels integrate the robot
-(:func:`cilia_gym.system.integrate_robot`) and the textbook problems of the tests.
+functions a system registers for its model type (:func:`register_system`), so the same
+kernels integrate the robot (:func:`cilia_gym.system.integrate_robot`) and the textbook
+problems of the tests.
 
 Beyond scipy's Radau:
 
 * RADAU5's rules for the first step after a (re)start or an event: the error estimate is
-  filtered a second time, and a rejection shrinks the step tenfold.
+  filtered a second time, and a rejection shrinks the step tenfold. RADAU5's convergence
+  factor is carried from step to step, so the Newton iteration may stop after one correction.
 * The Newton matrix may be *refreshed* at every iterate (the system's ``refresh``): the robot
   re-evaluates only the P-law's Jacobian there, which costs a refactorization of a small
   interface system, not of the whole matrix.
