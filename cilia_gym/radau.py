@@ -18,8 +18,7 @@ problems of the tests.
 Beyond scipy's Radau:
 
 * RADAU5's rules for the first step after a (re)start or an event: the error estimate is
-  filtered a second time, and a rejection shrinks the step tenfold. RADAU5's convergence
-  factor is carried from step to step, so the Newton iteration may stop after one correction.
+  filtered a second time, and a rejection shrinks the step tenfold.
 * The Newton matrix may be *refreshed* at every iterate (the system's ``refresh``): the robot
   re-evaluates only the P-law's Jacobian there, which costs a refactorization of a small
   interface system, not of the whole matrix.
@@ -238,8 +237,7 @@ class Collocation(NamedTuple):
     converged: bool
     iterations: int
     z: np.ndarray  # (3, n) stage increments Z_i = Y_i - y
-    rate: float  # estimated contraction theta of the Newton iteration (-1: unknown)
-    contraction: float  # theta / (1 - theta), carried to the next step
+    rate: float  # estimated contraction of the Newton iteration (-1: unknown)
     factor_real: object
     factor_complex: object
 
@@ -259,14 +257,10 @@ def transform(matrix, stages):
 
 
 @njit(cache=True)
-def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_real, factor_complex, contraction):
+def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_real, factor_complex):
     """Simplified Newton iteration of the 3-stage collocation system (Hairer-Wanner IV.8),
     in the transformed variables W = T^-1 Z; the Newton matrix is refreshed at each iterate
-    at the current end-of-step state y + Z_3.
-
-    ``contraction`` is theta / (1 - theta) of the previous step's iteration (RADAU5's
-    FACCON): with it the iteration may stop after its first correction, where scipy's Radau
-    always needs two to estimate theta."""
+    at the current end-of-step state y + Z_3."""
     n = y.shape[0]
     c_real = MU_REAL / h
     c_complex = MU_COMPLEX / h
@@ -276,7 +270,6 @@ def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_rea
     dw = np.empty((3, n))
     dw_norm_old = -1.0
     rate = -1.0
-    contraction = max(contraction, EPS) ** 0.8
     converged = False
     iterations = 0
     for k in range(NEWTON_MAXITER):
@@ -302,16 +295,15 @@ def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_rea
         dw_norm = rms_norm((dw / scale).ravel())
         if dw_norm_old >= 0.0:
             rate = dw_norm / dw_norm_old
-            if rate >= 1.0 or rate ** (NEWTON_MAXITER - k) / (1.0 - rate) * dw_norm > tol:
-                break
-            contraction = rate / (1.0 - rate)
+        if rate >= 0.0 and (rate >= 1.0 or rate ** (NEWTON_MAXITER - k) / (1.0 - rate) * dw_norm > tol):
+            break
         w += dw
         z = transform(T, w)
-        if contraction * dw_norm < tol:
+        if dw_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dw_norm < tol):
             converged = True
             break
         dw_norm_old = dw_norm
-    return Collocation(converged, iterations, z, rate, contraction, factor_real, factor_complex)
+    return Collocation(converged, iterations, z, rate, factor_real, factor_complex)
 
 
 @njit(cache=True)
@@ -468,7 +460,6 @@ def integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress):
     # nonlinearity, not the error estimate, limits the step there, so growth beyond that
     # size is relaxed slowly instead of retried at once.
     newton_cap = np.inf
-    contraction = 1.0  # RADAU5's FACCON before any iteration
     status = OK
     while t < t_end:
         if t_end - t <= 100.0 * (np.nextafter(t_end, np.inf) - t_end):
@@ -520,14 +511,13 @@ def integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress):
                         status = SINGULAR
                         break
                 solution = solve_collocation(
-                    model, inputs, mode, y, h, z0, scale, newton_tol, jac, factor_real, factor_complex, contraction
+                    model, inputs, mode, y, h, z0, scale, newton_tol, jac, factor_real, factor_complex
                 )
                 factor_real = solution.factor_real
                 factor_complex = solution.factor_complex
                 rhs_evals += 3 * solution.iterations
                 linear_solves += 2 * solution.iterations
                 newton_iterations += solution.iterations
-                contraction = solution.contraction
                 if solution.converged:
                     break
                 newton_failures += 1

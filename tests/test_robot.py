@@ -149,3 +149,13 @@ def test_short_thesis_run_matches_the_stored_reference():
     distance = reference["body"][-1, 1] - reference["body"][0, 1]
     assert distance > 0.5  # it walks forward along +Y
     assert np.max(np.abs(body[:, :2] - reference["body"][:, :2])) < 1e-3 * distance
+
+
+def test_the_summary_reports_rejected_steps_by_cause():
+    from cilia_gym.simulate import simulate
+
+    summary = simulate(THESIS, t_final=2.0, dt_out=0.5).summary()
+    causes = summary["rejected_by_cause"]
+    assert summary["rejected"] == sum(causes.values()) > 0
+    assert causes["events"] > 0  # legs touch down in the first two seconds
+    assert summary["newton_iterations"] >= summary["steps"]
