@@ -29,7 +29,7 @@ import yaml
 __all__ = [
     "ConfigError", "SceneSection", "LegConfig", "RobotConfig", "BodyConfig",
     "SpringsConfig", "TerrainConfig", "ContactConfig", "PenaltyConfig",
-    "ControllerConfig", "GravityConfig", "LoadConfig", "ShearConfig",
+    "ControllerConfig", "ActuationConfig", "GravityConfig", "LoadConfig", "ShearConfig",
     "InitialConfig", "SolverConfig", "SceneConfig", "load_config",
     "available_scenes", "PARAMETER_TABLE", "parameter_table_markdown", "CONFIG_DIR",
 ]
@@ -228,6 +228,15 @@ class ControllerConfig(_Section):
 
 
 @dataclass(frozen=True)
+class ActuationConfig(_Section):
+    """How base moments act on the robot (``actuation``)."""
+    KEY: ClassVar[str] = "actuation"
+    reaction_on_body: bool = _param(False, "—", "—", "The reaction -M0 of every base moment (given or "
+                                    "P-law) turns the body (a motor mounted in the body); false = the thesis "
+                                    "model, where M0 acts on the leg only (Eqs. 3.25, 3.44-3.48)")
+
+
+@dataclass(frozen=True)
 class GravityConfig(_Section):
     """Gravity along +X (``gravity``)."""
     KEY: ClassVar[str] = "gravity"
@@ -293,6 +302,7 @@ class SceneConfig:
     contact: ContactConfig = field(default_factory=ContactConfig)
     penalty: PenaltyConfig = field(default_factory=PenaltyConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
+    actuation: ActuationConfig = field(default_factory=ActuationConfig)
     gravity: GravityConfig = field(default_factory=GravityConfig)
     load: LoadConfig = field(default_factory=LoadConfig)
     shear: ShearConfig = field(default_factory=ShearConfig)

@@ -1,4 +1,4 @@
-"""Mechanical energy of a state (for conservation checks and the energy balance).
+"""Mechanical energy and angular momentum of a state (conservation checks, energy balance).
 
 E = sum over legs [ 1/2 rho qdot^T M qdot + K_M/2 q^T B q - rho g int X ds (Eq. 3.11)
                     + lambda/2 (Vdot^2 + eta^2 V^2) (the penalty oscillator, Eq. 3.41) ]
@@ -68,3 +68,24 @@ def spring_energy(scene: Scene, q_legs: np.ndarray, body_q: np.ndarray) -> float
         0.5 * model.alpha * np.sum((alpha_lengths - model.alpha_length) ** 2)
         + 0.5 * model.beta * np.sum((beta_lengths - model.beta_length) ** 2)
     )
+
+
+def angular_momentum(scene: Scene, y: np.ndarray) -> float:
+    """Total angular momentum about the origin [kg m^2/s]: sum over legs of
+    rho int (X Ydot - Y Xdot) ds (the FE interpolation, exact with the consistent mass
+    matrix) plus the body's m (X_C Ydot_C - Y_C Xdot_C) + I thetadot.
+
+    Without external forces (terrain, gravity, viscous damping, tip loads) only external
+    moments change it: the base moments, unless ``actuation.reaction_on_body`` makes them
+    internal (physics/actuation.py)."""
+    model, mesh = scene.model, scene.mesh
+    q_legs, v_legs, body_q, body_v = scene.legs_state(y)
+    x_dofs = np.flatnonzero(np.arange(mesh.dofs) % 4 < 2)  # (X, X') of every node
+    y_dofs = x_dofs + 2  # (Y, Y')
+    scalar_mass = mesh.mass[np.ix_(x_dofs, x_dofs)]
+    momentum = 0.0
+    for q, v in zip(q_legs, v_legs):
+        momentum += model.density * (q[x_dofs] @ scalar_mass @ v[y_dofs] - q[y_dofs] @ scalar_mass @ v[x_dofs])
+    if model.body_mode == BODY_FREE:
+        momentum += model.body_mass * (body_q[0] * body_v[1] - body_q[1] * body_v[0]) + model.body_inertia * body_v[2]
+    return float(momentum)

@@ -278,6 +278,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         tip_force=config.load.tip_force * tip_direction,
         has_rate_control=config.controller.mode == "p_law",
         has_base_moment=False,
+        reaction_on_body=config.actuation.reaction_on_body and body_mode == BODY_FREE,
         has_tip_contact=terrain_on,
         terrain=np.array([config.terrain.x]),
         contact_epsilon=config.contact.epsilon,

@@ -28,10 +28,14 @@ from .linalg import (
     bordered_zeros, eliminate_interiors, lu_factor, lu_solve, structured_solve,
 )
 from .radau import integrate, register_system
-from .physics.actuation import add_base_moment, add_rate_controller
+from .physics.actuation import (
+    add_base_moment, add_rate_controller, base_moment_reaction, basal_angle_rate, basal_rate_gradient,
+)
 from .physics.body import add_body_inertial_terms, add_point_force_on_body, body_point
 from .physics.contact import body_contact_force, penetration, tip_contact_force
-from .physics.filament import add_bending, add_gravity, add_internal_shear, add_tip_load, add_viscous_damping
+from .physics.filament import (
+    add_bending, add_gravity, add_internal_damping, add_internal_shear, add_tip_load, add_viscous_damping,
+)
 from .physics.inextensibility import add_inextensibility_penalty, subtract_mass_derivative
 from .physics.springs import spring_force
 
@@ -75,6 +79,7 @@ class Model(NamedTuple):
     tip_force: np.ndarray  # (2,)
     has_rate_control: bool
     has_base_moment: bool
+    reaction_on_body: bool  # the body takes -M0 of every base moment (physics/actuation.py)
     has_tip_contact: bool
     terrain: np.ndarray
     contact_epsilon: float
@@ -214,6 +219,7 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
     tip = m - 4
     d_pos = np.empty((2, 2))
     d_vel = np.empty((2, 2))
+    body_reaction = 0.0
 
     for k in range(legs):
         q = q_legs[k]
@@ -226,7 +232,12 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
             for i in range(m):
                 for j in range(m):
                     mass[i, j] = model.density * model.leg_mass[i, j]
-        add_bending(q, v, model.bending, model.bending_rigidity, model.internal_damping, force, dq, dv, with_jacobian)
+        add_bending(q, model.bending, model.bending_rigidity, force, dq, with_jacobian)
+        if model.internal_damping != 0.0:
+            add_internal_damping(
+                q, v, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi, model.ddphi,
+                model.bending_rigidity, model.internal_damping, force, dq, dv, with_jacobian,
+            )
         if model.damping != 0.0:
             add_viscous_damping(v, model.leg_mass, model.damping, force, dv, with_jacobian)
         if model.has_gravity:
@@ -245,10 +256,13 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
             add_tip_load(model.tip_force[0], model.tip_force[1], tip, force)
         # the base actuation's Jacobian is kept apart (base_actuation_jacobian): the
         # integrator refreshes it inside the Newton iteration
+        moment = 0.0
         if model.has_base_moment:
             add_base_moment(q, inputs.base_moment[k], force, dq, False)
+            moment += inputs.base_moment[k]
         if model.has_rate_control and inputs.rate_gain[k] != 0.0:
-            add_rate_controller(q, v, inputs.rate_target[k], inputs.rate_gain[k], force, dq, dv, False)
+            moment += add_rate_controller(q, v, inputs.rate_target[k], inputs.rate_gain[k], force, dq, dv, False)
+        body_reaction += base_moment_reaction(q, moment)
         if model.has_tip_contact:
             fx, fy, touching = tip_contact_force(
                 q[tip], q[tip + 2], v[tip], v[tip + 2], model.terrain,
@@ -272,6 +286,8 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):
             body_v, model.body_mass, model.damping, model.gravity if model.has_gravity else 0.0,
             body_force, body_dv, with_jacobian,
         )
+        if model.reaction_on_body:
+            body_force[2] += body_reaction
         if model.has_body_contact:
             for c in range(2):
                 mode = contact_mode[legs + c]
@@ -458,6 +474,20 @@ def body_inertia_diagonal(model):
     return np.array([model.body_mass, model.body_mass, model.body_inertia])
 
 
+BASE_SLOPES = (1, 3)  # local indices of X'(0), Y'(0), where base moments act (Eq. 3.25)
+
+
+class BaseActuationJacobian(NamedTuple):
+    """Derivatives of the base moments and the P-law over each leg's base slopes
+    (X'(0), Y'(0)) (Eqs. 3.21, 3.25): on the slopes' own equations, and on the body's
+    rotation through the P-law's reaction -M0 (zero without ``reaction_on_body``)."""
+
+    dq: np.ndarray  # (N, 2, 2) dF_slopes / d slopes
+    dv: np.ndarray  # (N, 2, 2) dF_slopes / d slope rates
+    reaction_dq: np.ndarray  # (N, 2) dF_theta / d slopes
+    reaction_dv: np.ndarray  # (N, 2) dF_theta / d slope rates
+
+
 class NewtonBlocks(NamedTuple):
     """The Jacobian of the explicit ODE in the form the structured solver uses.
 
@@ -473,8 +503,7 @@ class NewtonBlocks(NamedTuple):
     leg_stiffness: np.ndarray
     body_dv: np.ndarray  # (b, b), b = body unknowns
     interface_stiffness: BorderedBand
-    base_dq: np.ndarray  # (N, 2, 2) over (X'(0), Y'(0))
-    base_dv: np.ndarray
+    base: BaseActuationJacobian
 
 
 @njit(cache=True)
@@ -491,30 +520,31 @@ def newton_blocks(model, inputs, y, contact_mode):
             model.slope_element, model.constraint_elements, model.penalty_lambda, leg_dq[k],
         )
     _, _, border = interface_size(model)
-    base_dq, base_dv = base_actuation_jacobian(model, inputs, y)
     return NewtonBlocks(
         np.ascontiguousarray(evaluation.leg_mass[:, f0:, f0:]),
         np.ascontiguousarray(evaluation.leg_dv[:, f0:, f0:]),
         np.ascontiguousarray(leg_dq[:, f0:, f0:]),
         np.ascontiguousarray(evaluation.body_dv[:border, :border]),
         evaluation.interface_dq,
-        base_dq,
-        base_dv,
+        base_actuation_jacobian(model, inputs, y),
     )
 
 
-BASE_SLOPES = (1, 3)  # local indices of X'(0), Y'(0), where base moments act (Eq. 3.25)
+@njit(cache=True)
+def has_reaction_jacobian(model):
+    return model.reaction_on_body and model.body_mode == BODY_FREE and (model.has_base_moment or model.has_rate_control)
 
 
 @njit(cache=True)
 def base_actuation_jacobian(model, inputs, y):
-    """dF/dq and dF/dv of the base moments and the P-law on each leg's base slopes
-    (X'(0), Y'(0)): two (N, 2, 2) arrays (Eqs. 3.21, 3.25). Zero for a clamped base."""
+    """:class:`BaseActuationJacobian` at the state y. Zero for a clamped base."""
     legs = model.legs
     dq = np.zeros((legs, 2, 2))
     dv = np.zeros((legs, 2, 2))
+    reaction_dq = np.zeros((legs, 2))
+    reaction_dv = np.zeros((legs, 2))
     if model.first_dof != 0 or not (model.has_base_moment or model.has_rate_control):
-        return dq, dv
+        return BaseActuationJacobian(dq, dv, reaction_dq, reaction_dv)
     free, _, nq = state_sizes(model)
     force = np.zeros(4)
     local_dq = np.zeros((4, 4))
@@ -533,7 +563,22 @@ def base_actuation_jacobian(model, inputs, y):
             for b in range(2):
                 dq[k, a, b] = local_dq[BASE_SLOPES[a], BASE_SLOPES[b]]
                 dv[k, a, b] = local_dv[BASE_SLOPES[a], BASE_SLOPES[b]]
-    return dq, dv
+        if has_reaction_jacobian(model):
+            # F_theta = -M0 r2 with r2 = X'(0)^2 + Y'(0)^2 (base_moment_reaction)
+            moment = inputs.base_moment[k] if model.has_base_moment else 0.0
+            r2 = q[1] * q[1] + q[3] * q[3]
+            gain = inputs.rate_gain[k] if model.has_rate_control else 0.0
+            if gain != 0.0:
+                # the P-law's M0 = Kp (target - psidot): dM0 = -Kp dpsidot
+                moment += gain * (inputs.rate_target[k] - basal_angle_rate(q, v))
+                d_xs, d_ys, d_xs_dot, d_ys_dot = basal_rate_gradient(q, v)
+                reaction_dq[k, 0] = gain * d_xs * r2
+                reaction_dq[k, 1] = gain * d_ys * r2
+                reaction_dv[k, 0] = gain * d_xs_dot * r2
+                reaction_dv[k, 1] = gain * d_ys_dot * r2
+            reaction_dq[k, 0] -= 2.0 * moment * q[1]
+            reaction_dq[k, 1] -= 2.0 * moment * q[3]
+    return BaseActuationJacobian(dq, dv, reaction_dq, reaction_dv)
 
 
 class NewtonFactor(NamedTuple):
@@ -543,7 +588,7 @@ class NewtonFactor(NamedTuple):
     legs: LegElimination
     interface_without_actuation: BorderedBand  # interface Schur complement before the base actuation
     interface: BorderedFactor
-    base_dv: np.ndarray  # the base actuation's D used in this factor (newton_solve needs it)
+    base: BaseActuationJacobian  # the base actuation used in this factor (newton_solve needs its D)
     ok: bool
 
 
@@ -577,24 +622,29 @@ def newton_factor(model, blocks, c):
             interface.corner[a, a] += c * c * inertia[a]
             for b in range(3):
                 interface.corner[a, b] -= c * blocks.body_dv[a, b]
-    return factor_interface(model, e_legs, legs, interface, c, blocks.base_dq, blocks.base_dv)
+    return factor_interface(model, e_legs, legs, interface, c, blocks.base)
 
 
 @njit(cache=True)
-def factor_interface(model, e_legs, legs, interface_without_actuation, c, base_dq, base_dv):
-    """Add the base actuation's -c D - K on the base slopes and factor the interface."""
+def factor_interface(model, e_legs, legs, interface_without_actuation, c, base):
+    """Add the base actuation's -c D - K (a :class:`BaseActuationJacobian`) on the base
+    slopes and the body's rotation, and factor the interface."""
     matrix = interface_without_actuation
     if model.has_base_moment or model.has_rate_control:
-        matrix = BorderedBand(matrix.band.copy(), matrix.cols, matrix.rows, matrix.corner, matrix.kl, matrix.ku)
+        reaction = has_reaction_jacobian(model)
+        rows = matrix.rows.copy() if reaction else matrix.rows
+        matrix = BorderedBand(matrix.band.copy(), matrix.cols, rows, matrix.corner, matrix.kl, matrix.ku)
         p = model.interface.shape[0]
         for k in range(model.legs):
-            for a in range(2):
-                for b in range(2):
+            for b in range(2):
+                col = k * p + BASE_SLOPES[b]
+                for a in range(2):
                     row = k * p + BASE_SLOPES[a]
-                    col = k * p + BASE_SLOPES[b]
-                    matrix.band[row, col - row + matrix.kl] -= c * base_dv[k, a, b] + base_dq[k, a, b]
+                    matrix.band[row, col - row + matrix.kl] -= c * base.dv[k, a, b] + base.dq[k, a, b]
+                if reaction:
+                    rows[2, col] -= c * base.reaction_dv[k, b] + base.reaction_dq[k, b]
     factor = bordered_factor(matrix)
-    return NewtonFactor(e_legs, legs, interface_without_actuation, factor, base_dv, legs.ok and factor.ok)
+    return NewtonFactor(e_legs, legs, interface_without_actuation, factor, base, legs.ok and factor.ok)
 
 
 @njit(cache=True)
@@ -607,8 +657,8 @@ def refresh_factor(model, inputs, factor, c, y):
     not at all (thesis Eq. 3.21); the integrator calls this at every Newton iterate."""
     if not model.has_rate_control:
         return factor
-    base_dq, base_dv = base_actuation_jacobian(model, inputs, y)
-    return factor_interface(model, factor.e_legs, factor.legs, factor.interface_without_actuation, c, base_dq, base_dv)
+    base = base_actuation_jacobian(model, inputs, y)
+    return factor_interface(model, factor.e_legs, factor.legs, factor.interface_without_actuation, c, base)
 
 
 @njit(cache=True)
@@ -633,7 +683,7 @@ def newton_solve(model, blocks, factor, c, b):
         if model.has_rate_control:
             for a in range(2):
                 for d in range(2):
-                    rhs_legs[k, BASE_SLOPES[a]] -= factor.base_dv[k, a, d] * b[o + BASE_SLOPES[d]]
+                    rhs_legs[k, BASE_SLOPES[a]] -= factor.base.dv[k, a, d] * b[o + BASE_SLOPES[d]]
         for j in range(p):
             rhs_interface[k * p + j] = rhs_legs[k, model.interface[j]]
     if body == 3:
@@ -644,6 +694,10 @@ def newton_solve(model, blocks, factor, c, b):
             for j in range(3):
                 acc -= blocks.body_dv[a, j] * b[o + j]
             rhs_interface[n_band + a] = acc
+        if has_reaction_jacobian(model):
+            for k in range(legs):
+                for d in range(2):
+                    rhs_interface[n_band + 2] -= factor.base.reaction_dv[k, d] * b[k * free + BASE_SLOPES[d]]
     structured_solve(factor.e_legs, model.interface, model.interior, factor.legs, factor.interface,
                      rhs_legs, rhs_interface)
     x = np.empty(2 * nq, dtype=dtype)
@@ -681,8 +735,12 @@ def dense_jacobian(model, inputs, y):
         for a in range(2):
             for b in range(2):
                 if model.first_dof == 0:
-                    d_q[o + BASE_SLOPES[a], o + BASE_SLOPES[b]] += blocks.base_dq[k, a, b]
-                    d_v[o + BASE_SLOPES[a], o + BASE_SLOPES[b]] += blocks.base_dv[k, a, b]
+                    d_q[o + BASE_SLOPES[a], o + BASE_SLOPES[b]] += blocks.base.dq[k, a, b]
+                    d_v[o + BASE_SLOPES[a], o + BASE_SLOPES[b]] += blocks.base.dv[k, a, b]
+        if body == 3:
+            for b in range(2):
+                d_q[legs * free + 2, o + BASE_SLOPES[b]] += blocks.base.reaction_dq[k, b]
+                d_v[legs * free + 2, o + BASE_SLOPES[b]] += blocks.base.reaction_dv[k, b]
         for j in range(p):
             index[k * p + j] = o + model.interface[j]
     for a in range(body):

@@ -174,3 +174,26 @@ def test_scipy_methods_agree_with_radau_on_a_short_cantilever_drop(method):
     tip, tip_ref = theirs.diagnostics()["tip"], ours.diagnostics()["tip"]
     assert np.max(np.abs(tip - tip_ref)) < 1e-8
     assert np.max(np.abs(tip_ref[-1] - tip_ref[0])) > 1e-3  # the tip did move
+
+
+def test_internal_damping_does_not_brake_a_rigid_rotation():
+    """Kelvin-Voigt damping acts on kappadot: turning a bent leg rigidly (kappadot = 0)
+    costs no force, while bending it does."""
+    from cilia_gym.physics.filament import add_internal_damping
+
+    scene = build_scene("cantilever_tip_load", ["leg.internal_damping=1e-3"])
+    model = scene.model
+    q = static_equilibrium(scene, load_steps=5)[:scene.n_positions]
+    q = np.concatenate([model.clamped_q[0], q])
+    x, y = np.arange(q.size) % 4 < 2, np.arange(q.size) % 4 >= 2
+    rotation = np.empty_like(q)
+    rotation[x], rotation[y] = -q[y], q[x]  # d/dt of R(phi) r at phi = 0, also for the slopes
+    bending = np.random.default_rng(0).standard_normal(q.size)
+    forces = []
+    for v in (rotation, bending):
+        force, dq, dv = np.zeros(q.size), np.zeros((1, 1)), np.zeros((1, 1))
+        add_internal_damping(q, v, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi, model.ddphi,
+                             model.bending_rigidity, model.internal_damping, force, dq, dv, False)
+        forces.append(np.max(np.abs(force)))
+    assert forces[1] > 1e-3
+    assert forces[0] < 1e-12 * forces[1]

@@ -3,34 +3,88 @@
 Unknowns of one leg follow :mod:`cilia_gym.fem` (node by node: X, X', Y, Y').
 """
 
+import numpy as np
 from numba import njit
 
 
 @njit(cache=True)
-def add_bending(q, v, bending, bending_rigidity, internal_damping, force, dforce_dq, dforce_dv, with_jacobian):
-    """Elastic bending K_M int r''.dr'' ds (Eq. 3.35 / A.9 with Q_i = K_M), with an optional
-    Kelvin-Voigt internal damping of the bending strain rate: K_M c int rdot''.dr'' ds.
+def add_bending(q, bending, bending_rigidity, force, dforce_dq, with_jacobian):
+    """Elastic bending K_M int r''.dr'' ds (Eq. 3.35 / A.9 with Q_i = K_M).
 
-    Linear in q: the thesis energy K_M/2 |r''|^2 equals K_M/2 kappa^2 on an
-    inextensible leg. The damping term is not in the thesis (c = 0 reproduces it): it is the
-    material's own dissipation (a bending moment K_M (kappa + c kappadot)), which gives a
-    bending mode of frequency omega the damping ratio c omega / 2. It damps the FE mesh's
-    highest modes, which no output needs, strongly and the low modes hardly (docs/numerics.md).
+    Linear in q: the thesis energy K_M/2 |r''|^2 equals K_M/2 kappa^2 on an inextensible leg.
     """
     m = q.shape[0]
     for i in range(m):
         acc = 0.0
         for j in range(m):
-            acc += bending[i, j] * (q[j] + internal_damping * v[j])
+            acc += bending[i, j] * q[j]
         force[i] -= bending_rigidity * acc
     if with_jacobian:
         for i in range(m):
             for j in range(m):
                 dforce_dq[i, j] -= bending_rigidity * bending[i, j]
-        if internal_damping != 0.0:
-            for i in range(m):
-                for j in range(m):
-                    dforce_dv[i, j] -= bending_rigidity * internal_damping * bending[i, j]
+
+
+@njit(cache=True)
+def add_internal_damping(
+    q, v, x_dofs, y_dofs, qp_weight, dphi, ddphi, bending_rigidity, internal_damping,
+    force, dforce_dq, dforce_dv, with_jacobian,
+):
+    """Kelvin-Voigt internal damping of the bending (not in the thesis; c = 0 reproduces it).
+
+    The material's own dissipation, a bending moment K_M c kappadot on top of K_M kappa:
+    Rayleigh function R = K_M c / 2 int kappadot^2 ds with the signed curvature
+    kappa = X'Y'' - Y'X'' (as in :func:`add_internal_shear`), so the force is
+    -K_M c int kappadot dkappa/dq ds. A bending mode of frequency omega gets the damping
+    ratio c omega / 2: it damps the FE mesh's highest modes, which no output needs, strongly
+    and the low modes hardly (docs/numerics.md). Written on kappadot, it is objective: a
+    rigid rotation of a bent leg (kappadot = 0) dissipates nothing and angular momentum is
+    conserved (a damping of rdot'' would brake rigid rotations).
+    """
+    elements = x_dofs.shape[0]
+    points = qp_weight.shape[0]
+    coefficient = bending_rigidity * internal_damping
+    d_kappa = np.empty(8)  # dkappa/d(X_k, Y_k) over the element's unknowns
+    d_kappa_rate = np.empty(8)  # dkappadot/d(X_k, Y_k)
+    dofs = np.empty(8, dtype=np.int64)
+    for e in range(elements):
+        for k in range(4):
+            dofs[k] = x_dofs[e, k]
+            dofs[4 + k] = y_dofs[e, k]
+        for p in range(points):
+            xs = ys = xc = yc = 0.0
+            xsd = ysd = xcd = ycd = 0.0
+            for k in range(4):
+                xs += dphi[p, k] * q[x_dofs[e, k]]
+                ys += dphi[p, k] * q[y_dofs[e, k]]
+                xc += ddphi[p, k] * q[x_dofs[e, k]]
+                yc += ddphi[p, k] * q[y_dofs[e, k]]
+                xsd += dphi[p, k] * v[x_dofs[e, k]]
+                ysd += dphi[p, k] * v[y_dofs[e, k]]
+                xcd += ddphi[p, k] * v[x_dofs[e, k]]
+                ycd += ddphi[p, k] * v[y_dofs[e, k]]
+            kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
+            for k in range(4):
+                d_kappa[k] = dphi[p, k] * yc - ddphi[p, k] * ys
+                d_kappa[4 + k] = ddphi[p, k] * xs - dphi[p, k] * xc
+            weight = coefficient * qp_weight[p]
+            for a in range(8):
+                force[dofs[a]] -= weight * kappa_rate * d_kappa[a]
+            if with_jacobian:
+                # kappadot is bilinear in (q, v) like kappa in (X, Y)
+                for k in range(4):
+                    d_kappa_rate[k] = dphi[p, k] * ycd - ddphi[p, k] * ysd
+                    d_kappa_rate[4 + k] = ddphi[p, k] * xsd - dphi[p, k] * xcd
+                for a in range(8):
+                    for b in range(8):
+                        dforce_dv[dofs[a], dofs[b]] -= weight * d_kappa[a] * d_kappa[b]
+                        dforce_dq[dofs[a], dofs[b]] -= weight * d_kappa_rate[b] * d_kappa[a]
+                # kappadot d2kappa/dX_k dY_j with d2kappa/dX_k dY_j = phi'_k phi''_j - phi''_k phi'_j
+                for k in range(4):
+                    for j in range(4):
+                        mixed = weight * kappa_rate * (dphi[p, k] * ddphi[p, j] - ddphi[p, k] * dphi[p, j])
+                        dforce_dq[dofs[k], dofs[4 + j]] -= mixed
+                        dforce_dq[dofs[4 + j], dofs[k]] -= mixed
 
 
 @njit(cache=True)
