@@ -32,20 +32,24 @@ def add_internal_damping(
 ):
     """Kelvin-Voigt internal damping of the bending (not in the thesis; c = 0 reproduces it).
 
-    The material's own dissipation, a bending moment K_M c kappadot on top of K_M kappa:
-    Rayleigh function R = K_M c / 2 int kappadot^2 ds with the signed curvature
-    kappa = X'Y'' - Y'X'' (as in :func:`add_internal_shear`), so the force is
-    -K_M c int kappadot dkappa/dq ds. A bending mode of frequency omega gets the damping
-    ratio c omega / 2: it damps the FE mesh's highest modes, which no output needs, strongly
-    and the low modes hardly (docs/numerics.md). Written on kappadot, it is objective: a
-    rigid rotation of a bent leg (kappadot = 0) dissipates nothing and angular momentum is
-    conserved (a damping of rdot'' would brake rigid rotations).
+    The material's own dissipation, stiffness-proportional to the bending energy: with
+    |r''|^2 = kappa^2 + sigma^2 / |r'|^2 (kappa = X'Y'' - Y'X'' the signed curvature as in
+    :func:`add_internal_shear`, sigma = r'.r'' = (|r'|^2)'/2 the stretch gradient), the
+    Rayleigh function is R = K_M c / 2 int (kappadot^2 + sigmadot^2) ds and the force
+    -K_M c int (kappadot dkappa/dq + sigmadot dsigma/dq) ds. Linearised about any straight
+    leg this is K_M c B qdot, so a bending mode of frequency omega gets the damping ratio
+    c omega / 2: the FE mesh's highest modes, which no output needs, are damped strongly and
+    the low modes hardly (docs/numerics.md). Both strains are invariant under rotation, so
+    a rigid rotation of a bent leg dissipates nothing and angular momentum is conserved
+    (a damping of rdot'', K_M c B qdot itself, would brake rigid rotations).
     """
     elements = x_dofs.shape[0]
     points = qp_weight.shape[0]
     coefficient = bending_rigidity * internal_damping
     d_kappa = np.empty(8)  # dkappa/d(X_k, Y_k) over the element's unknowns
+    d_sigma = np.empty(8)
     d_kappa_rate = np.empty(8)  # dkappadot/d(X_k, Y_k)
+    d_sigma_rate = np.empty(8)
     dofs = np.empty(8, dtype=np.int64)
     for e in range(elements):
         for k in range(4):
@@ -64,27 +68,39 @@ def add_internal_damping(
                 xcd += ddphi[p, k] * v[x_dofs[e, k]]
                 ycd += ddphi[p, k] * v[y_dofs[e, k]]
             kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
+            sigma_rate = xsd * xc + xs * xcd + ysd * yc + ys * ycd
             for k in range(4):
                 d_kappa[k] = dphi[p, k] * yc - ddphi[p, k] * ys
                 d_kappa[4 + k] = ddphi[p, k] * xs - dphi[p, k] * xc
+                d_sigma[k] = dphi[p, k] * xc + ddphi[p, k] * xs
+                d_sigma[4 + k] = dphi[p, k] * yc + ddphi[p, k] * ys
             weight = coefficient * qp_weight[p]
             for a in range(8):
-                force[dofs[a]] -= weight * kappa_rate * d_kappa[a]
-            if with_jacobian:
-                # kappadot is bilinear in (q, v) like kappa in (X, Y)
-                for k in range(4):
-                    d_kappa_rate[k] = dphi[p, k] * ycd - ddphi[p, k] * ysd
-                    d_kappa_rate[4 + k] = ddphi[p, k] * xsd - dphi[p, k] * xcd
-                for a in range(8):
-                    for b in range(8):
-                        dforce_dv[dofs[a], dofs[b]] -= weight * d_kappa[a] * d_kappa[b]
-                        dforce_dq[dofs[a], dofs[b]] -= weight * d_kappa_rate[b] * d_kappa[a]
-                # kappadot d2kappa/dX_k dY_j with d2kappa/dX_k dY_j = phi'_k phi''_j - phi''_k phi'_j
-                for k in range(4):
-                    for j in range(4):
-                        mixed = weight * kappa_rate * (dphi[p, k] * ddphi[p, j] - ddphi[p, k] * dphi[p, j])
-                        dforce_dq[dofs[k], dofs[4 + j]] -= mixed
-                        dforce_dq[dofs[4 + j], dofs[k]] -= mixed
+                force[dofs[a]] -= weight * (kappa_rate * d_kappa[a] + sigma_rate * d_sigma[a])
+            if not with_jacobian:
+                continue
+            # both rates are bilinear in (q, v): their q-derivatives are those of the
+            # strains with v in place of q
+            for k in range(4):
+                d_kappa_rate[k] = dphi[p, k] * ycd - ddphi[p, k] * ysd
+                d_kappa_rate[4 + k] = ddphi[p, k] * xsd - dphi[p, k] * xcd
+                d_sigma_rate[k] = dphi[p, k] * xcd + ddphi[p, k] * xsd
+                d_sigma_rate[4 + k] = dphi[p, k] * ycd + ddphi[p, k] * ysd
+            for a in range(8):
+                for b in range(8):
+                    dforce_dv[dofs[a], dofs[b]] -= weight * (d_kappa[a] * d_kappa[b] + d_sigma[a] * d_sigma[b])
+                    dforce_dq[dofs[a], dofs[b]] -= weight * (d_kappa_rate[b] * d_kappa[a] + d_sigma_rate[b] * d_sigma[a])
+            # second derivatives of the strains (constant):
+            # d2kappa/dX_k dY_j = phi'_k phi''_j - phi''_k phi'_j,
+            # d2sigma/dX_k dX_j = d2sigma/dY_k dY_j = phi'_k phi''_j + phi''_k phi'_j
+            for k in range(4):
+                for j in range(4):
+                    mixed = weight * kappa_rate * (dphi[p, k] * ddphi[p, j] - ddphi[p, k] * dphi[p, j])
+                    dforce_dq[dofs[k], dofs[4 + j]] -= mixed
+                    dforce_dq[dofs[4 + j], dofs[k]] -= mixed
+                    same = weight * sigma_rate * (dphi[p, k] * ddphi[p, j] + ddphi[p, k] * dphi[p, j])
+                    dforce_dq[dofs[k], dofs[j]] -= same
+                    dforce_dq[dofs[4 + k], dofs[4 + j]] -= same
 
 
 @njit(cache=True)
