@@ -7,13 +7,15 @@ change (an RL env's control steps).
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
 from dataclasses import dataclass, field, fields
+from pathlib import Path
 
 import numpy as np
 
-from .radau import OK, STATUS_TEXT, STEP_UNDERFLOW, RadauOptions
+from .radau import OK, STATUS_TEXT, STEP_UNDERFLOW, RadauOptions, RadauStats
 from .system import integrate_robot, state_sizes
 
 
@@ -52,8 +54,31 @@ class SolverStats:
         self.contact_switches += int(counts.event_switches)
         self.rejected = self.rejected_error + self.rejected_newton + self.rejected_event
 
+    def add_row(self, row) -> None:
+        """Add one interval's counts given as an int row in RadauStats order
+        (:func:`cilia_gym.envs.kernels.step_robot`)."""
+        self.add(RadauStats(*(int(value) for value in row)))
+
     def as_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+_ANNOUNCED: set = set()
+
+
+def announce_compilation(kernel) -> None:
+    """Say once per process when a numba kernel is about to be compiled rather than loaded
+    from its cache: the first run on a machine compiles for 1-2 minutes in silence."""
+    if kernel in _ANNOUNCED:
+        return
+    _ANNOUNCED.add(kernel)
+    try:
+        cached = Path(kernel._cache._cache_file._index_path).exists()
+    except AttributeError:  # numba internals changed: stay quiet rather than guess
+        return
+    if not cached and not kernel.signatures:
+        print(f"cilia_gym: compiling the numba kernels behind {kernel.__name__} (first run only; "
+              "1-2 minutes, later runs load them from the cache)", file=sys.stderr, flush=True)
 
 
 def checked_inputs(model, inputs):
@@ -133,6 +158,7 @@ class RadauSolver:
                                int(self.max_steps - self.stats.steps), float(self.event_tolerance),
                                float(self.velocity_error_time))
         args = (self.model, inputs, float(self.t), self.y, float(t_end), t_out, options, float(self.h_abs), progress)
+        announce_compilation(integrate_robot)
         start = time.perf_counter()
         if on_progress is None:
             result = integrate_robot(*args)

@@ -1,5 +1,6 @@
-"""Gymnasium environments."""
+"""Gymnasium environments: the single env, its numba step kernels and the native vector env."""
 
 from .ciliabot import CiliaBotEnv
+from .vector import CiliaBotVectorEnv
 
-__all__ = ["CiliaBotEnv"]
+__all__ = ["CiliaBotEnv", "CiliaBotVectorEnv"]

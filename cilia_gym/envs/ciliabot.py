@@ -1,7 +1,9 @@
-"""CiliaBot-v0: the thesis robot as a Gymnasium environment."""
+"""CiliaBot: the thesis robot as a Gymnasium environment (ids in :mod:`cilia_gym.envs.registration`)."""
 
 from __future__ import annotations
 
+import math
+from numbers import Integral, Real
 from typing import Any
 
 import gymnasium as gym
@@ -10,14 +12,18 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from ..config import SceneConfig, load_config
-from ..solver import RadauSolver, SimulationDiverged
-from ..scene import Scene, basal_angles, basal_rates, build_scene, inextensibility_measure, tip_positions
+from ..fem import hermite_shape
+from ..radau import OK, STATUS_TEXT, RadauOptions
+from ..scene import Scene, build_scene, shear_resultant
 from ..simulate import neighbour_phase_lags
-from ..system import contact_flags
+from ..solver import SolverStats, announce_compilation, checked_inputs
+from .kernels import HEALTH_TEXT, HEALTHY, MOMENT, RATE, SHEAR, ControlLayout, observe_state, step_robot
 
-ACTION_MODES = ("moment", "shear", "rate")
+ACTION_MODES = {"moment": MOMENT, "shear": SHEAR, "rate": RATE}
 OBS_RATE_BOUND = 100.0  # rad/s or m/s
 OBS_LENGTH_BOUND = 20.0  # m
+MAX_STEPS_PER_CONTROL_STEP = 100_000  # integrator steps; beyond that the step fails instead of hanging
+RESET_OPTIONS = ("state", "time", "step_size")
 
 
 class CiliaBotEnv(gym.Env, EzPickle):
@@ -29,13 +35,15 @@ class CiliaBotEnv(gym.Env, EzPickle):
     the terrain X = X_terr through penalty contact with viscous friction. X points down to
     the terrain, the robot walks along +Y. The integrator (Radau IIA, adaptive) takes as many
     internal steps per control step as it needs; the action is held constant over
-    ``control_dt`` (zero-order hold).
+    ``control_dt`` (zero-order hold). One control step (actuation, integration, observation,
+    reward terms, work, health) is one numba call (:mod:`cilia_gym.envs.kernels`).
 
     ## Action space
     ``Box(-1, 1, (k * per_leg,))`` for the ``k`` actuated legs, scaled to physical units:
 
-    * ``"moment"``: base moments M0_i = action_i * ``max_moment`` [N m] (Eq. 3.25). Legs
-      that are not actuated get no moment: they move only through springs, contact, gravity.
+    * ``"moment"``: base moments M0_i = action_i * ``max_moment`` [N m] (Eq. 3.25), from
+      motors in the body (``reaction_on_body``). Legs that are not actuated get no moment:
+      they move only through springs, contact and gravity.
     * ``"shear"``: internal shear densities f_i(s) [N/m] at ``shear_nodes`` evenly spaced
       points along each actuated leg (linear interpolation), times ``max_shear`` (Eq. 3.9).
     * ``"rate"``: target basal rates omega_i = action_i * ``max_rate`` [rad/s], tracked by
@@ -64,21 +72,30 @@ class CiliaBotEnv(gym.Env, EzPickle):
     ## Rewards
     ``reward = forward_reward_weight * forward_velocity - ctrl_cost_weight * actuation_work / control_dt``
     with forward_velocity = (Y_body(t + dt) - Y_body(t)) / dt and actuation_work the positive
-    mechanical work of the actuation over the step (base moments: int max(M0 psidot, 0) dt,
-    per leg; shear: int max(a int F kappadot ds, 0) dt), estimated by the trapezoidal rule on
-    ``work_samples`` dense-output points. ``info`` holds ``reward_forward``,
-    ``reward_ctrl``, ``forward_velocity``, ``actuation_work``, ``distance_travelled``,
-    ``tip_contact``, ``phase_lags_deg``, ``max_abs_V``, ``solver_steps``, ``solver_rejected``.
+    mechanical work of the actuation over the step (base moments: int max(M0 (psidot -
+    thetadot), 0) dt per leg, thetadot only with ``reaction_on_body``; shear:
+    int max(a int F kappadot ds, 0) dt), by the trapezoidal rule on ``work_samples``
+    dense-output points. A step that ends unhealthy earns 0. ``info`` holds
+    ``reward_forward``, ``reward_ctrl``, ``forward_velocity``, ``actuation_work``,
+    ``total_actuation_work``, ``distance_travelled``, ``x_position``, ``y_position``,
+    ``tip_contact``, ``phase_lags_deg``, ``max_abs_V``, ``max_local_stretch``,
+    ``solver_steps``, ``solver_rejected`` (both cumulative over the episode),
+    ``action_clipped``, ``time`` and, at the end, ``termination_reason``.
 
     ## Episode end
-    ``terminated`` when the body flips (|theta| > pi/2) or sinks into the terrain deeper
-    than ``max_body_penetration``; ``truncated`` at ``episode_seconds`` (the registered
-    ``max_episode_steps``) or when the integrator fails: then ``info["termination_reason"]``
-    names the failure and the last finite observation is returned with reward 0.
+    ``terminated`` when the robot is unhealthy: the body flips (|theta| > pi/2), its corner
+    sinks deeper than ``max_body_penetration`` into the terrain, or a leg's local stretch
+    | |r'| - 1 | exceeds ``max_leg_stretch`` (the model has left its valid range).
+    ``truncated`` after ``episode_seconds`` (the env's own limit, counted in control
+    steps; the ``-v1`` ids register no ``max_episode_steps``) or when the integrator fails;
+    then the last finite observation is returned with reward 0. ``info["termination_reason"]``
+    names the cause.
 
     ## Starting state
     The config's initial state (thesis: Eq. 4.1), with uniform noise of
     ``reset_noise_scale`` on the leg and body velocities from the seeded ``np_random``.
+    ``reset(options=env.get_state())`` restores a snapshot; ``copy.deepcopy`` and ``pickle``
+    keep the episode.
 
     ## Arguments
     config: scene name, path, dict or SceneConfig (default "thesis"); its controller is
@@ -87,29 +104,39 @@ class CiliaBotEnv(gym.Env, EzPickle):
     actuated_legs: None (all), an int k (k evenly spaced legs) or a sequence of indices.
     control_dt: control period [s] (default 0.05).
     episode_seconds: episode length [s] (default 20).
-    max_moment, max_shear, max_rate: action scales (N m, N/m, rad/s).
-    shear_nodes: shear values per actuated leg in "shear" mode.
+    max_moment, max_shear, max_rate: action scales (N m, N/m, rad/s). The default
+        max_moment lies inside the measured valid envelope (docs/env.md).
+    shear_nodes: shear values per actuated leg in "shear" mode (>= 2).
     forward_reward_weight, ctrl_cost_weight: reward weights.
     include_tips, include_contacts: extra observation entries.
-    reset_noise_scale: velocity noise at reset.
-    rtol, atol: integrator tolerances (defaults from the work-precision study: the thesis
-        scene's own tolerance).
+    reset_noise_scale: velocity noise at reset (>= 0).
+    rtol, atol: integrator tolerances (default: the thesis scene's own, 1e-2).
     max_body_penetration: depth of the body corner in the terrain that ends the episode [m].
-    work_samples: dense-output samples per control step for the work estimate.
+    max_leg_stretch: local leg stretch that ends the episode (inf = never).
+    work_samples: dense-output samples per control step for the work estimate (>= 2).
     velocity_error_time: a speed-for-accuracy option (default 0 = off): scales the
-        integrator's velocity error estimate by h / T (T in s). Step changes of base
-        moments or shear excite the highest bending modes of the discretisation
-        (thousands of rad/s, almost undamped); without the P-law's damping, resolving
-        them costs hundreds of integrator steps per control step. With T = 1 Radau's
-        L-stability damps them instead, 5-7x faster under random moments or shear, but
-        one env step is then less accurate (``python -m benchmarks.transition_error``,
-        random actions, rtol = atol = 1e-2; max body error over 40 steps relative to the
-        step's median motion): moments |M0| <= 10 N m 2.8 % with T = 1 against 0.07 %
-        with T = 0; shear 14 % against 0.3 %. Rate mode gains nothing from it.
+        integrator's velocity error estimate by h / T (T in s); its error per step is
+        measured by ``python -m benchmarks.transition_error`` (docs/numerics.md).
+    internal_damping: Kelvin-Voigt time c of the legs' bending [s] (``leg.internal_damping``;
+        overrides the config). It damps the mesh's highest bending modes, which otherwise
+        set the step under changing actions (docs/numerics.md).
+    reaction_on_body: the body takes the reaction of every base moment
+        (``actuation.reaction_on_body``; overrides the config).
     render_mode: None, "rgb_array" or "human".
     config_overrides: dotted config keys applied to ``config``, e.g.
         ``{"springs.alpha": 50.0}`` (JSON-friendly, so training and evaluation files can
         name a variant of the thesis robot).
+
+    ## Version History
+    * v1: base moments react on the body (``reaction_on_body=True``); Kelvin-Voigt
+      damping of the legs (``internal_damping=1e-3`` s); ``max_moment`` 10 N m (inside the
+      valid envelope; 50 N m left it within a few steps); an overstretched leg ends the
+      episode (``max_leg_stretch=0.25``) with reward 0; the episode length is the env's
+      own ``episode_seconds`` (no ``max_episode_steps`` in the registry); kwargs are
+      checked at construction; ``deepcopy``/``pickle`` keep the episode; a native vector
+      env (``gym.make_vec(..., vectorization_mode="vector_entry_point")``).
+    * v0: the thesis dynamics (no reaction, no internal damping), ``max_moment`` 50 N m,
+      ``max_episode_steps=400`` in the registry.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
@@ -121,7 +148,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         actuated_legs: int | list[int] | None = None,
         control_dt: float = 0.05,
         episode_seconds: float = 20.0,
-        max_moment: float = 50.0,
+        max_moment: float = 10.0,
         max_shear: float = 500.0,
         max_rate: float = 1.0,
         shear_nodes: int = 3,
@@ -133,60 +160,85 @@ class CiliaBotEnv(gym.Env, EzPickle):
         rtol: float | None = None,
         atol: float | None = None,
         max_body_penetration: float = 0.2,
+        max_leg_stretch: float = 0.25,
         work_samples: int = 5,
         velocity_error_time: float = 0.0,
+        internal_damping: float = 1e-3,
+        reaction_on_body: bool = True,
         render_mode: str | None = None,
         config_overrides: dict[str, Any] | None = None,
     ):
         EzPickle.__init__(
             self, config, action_mode, actuated_legs, control_dt, episode_seconds, max_moment, max_shear,
             max_rate, shear_nodes, forward_reward_weight, ctrl_cost_weight, include_tips, include_contacts,
-            reset_noise_scale, rtol, atol, max_body_penetration, work_samples, velocity_error_time, render_mode,
-            config_overrides,
+            reset_noise_scale, rtol, atol, max_body_penetration, max_leg_stretch, work_samples,
+            velocity_error_time, internal_damping, reaction_on_body, render_mode, config_overrides,
         )
         if action_mode not in ACTION_MODES:
-            raise ValueError(f"action_mode: expected one of {ACTION_MODES}, got {action_mode!r}")
-        if not control_dt > 0 or not episode_seconds >= control_dt:
-            raise ValueError(f"control_dt: expected 0 < control_dt <= episode_seconds, got {control_dt}, {episode_seconds}")
+            raise ValueError(f"action_mode: expected one of {tuple(ACTION_MODES)}, got {action_mode!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        _positive("control_dt", control_dt)
+        _positive("episode_seconds", episode_seconds)
+        if episode_seconds < control_dt:
+            raise ValueError(f"episode_seconds: expected a value >= control_dt = {control_dt}, got {episode_seconds}")
+        for name, value in (("max_moment", max_moment), ("max_shear", max_shear), ("max_rate", max_rate),
+                            ("max_body_penetration", max_body_penetration)):
+            _positive(name, value)
+        if not (isinstance(max_leg_stretch, Real) and max_leg_stretch > 0 and not math.isnan(max_leg_stretch)):
+            raise ValueError(f"max_leg_stretch: expected a value > 0 (inf = never end), got {max_leg_stretch!r}")
+        for name, value in (("forward_reward_weight", forward_reward_weight), ("ctrl_cost_weight", ctrl_cost_weight)):
+            _finite(name, value)
+        for name, value in (("reset_noise_scale", reset_noise_scale), ("velocity_error_time", velocity_error_time),
+                            ("internal_damping", internal_damping)):
+            _nonnegative(name, value)
+        for name, value, low in (("shear_nodes", shear_nodes, 2), ("work_samples", work_samples, 2)):
+            if not isinstance(value, Integral) or isinstance(value, bool) or value < low:
+                raise ValueError(f"{name}: expected an int >= {low}, got {value!r}")
+        for name, value in (("include_tips", include_tips), ("include_contacts", include_contacts),
+                            ("reaction_on_body", reaction_on_body)):
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{name}: expected a bool, got {value!r}")
         base = load_config(config, config_overrides)
         if base.body.mode != "free" or base.leg.base != "springs":
             raise ValueError("config: CiliaBot needs spring-mounted legs and a free body (body.mode: free)")
-        self.scene: Scene = build_scene(base.override({"controller.mode": "p_law" if action_mode == "rate" else "none"}))
+        self.rtol = float(rtol if rtol is not None else base.solver.rtol)
+        self.atol = float(atol if atol is not None else base.solver.atol)
+        if not (0.0 < self.rtol < 1.0 and self.atol > 0.0 and math.isfinite(self.atol)):
+            raise ValueError(f"rtol, atol: expected 0 < rtol < 1 and a finite atol > 0, got {rtol!r}, {atol!r}")
+        scene = build_scene(base.override({
+            "controller.mode": "p_law" if action_mode == "rate" else "none",
+            "leg.internal_damping": float(internal_damping),
+            "actuation.reaction_on_body": bool(reaction_on_body),
+        }))
+        model = scene.model._replace(has_base_moment=action_mode == "moment", has_shear=action_mode == "shear",
+                                     has_rate_control=action_mode == "rate")
+        self.scene: Scene = Scene(scene.config, scene.mesh, model, scene.inputs, scene.y0, scene.body)
         legs = self.scene.legs
         self.actuated = _actuated_indices(actuated_legs, legs)
         self.action_mode = action_mode
         self.control_dt = float(control_dt)
         self.episode_seconds = float(episode_seconds)
+        self.episode_steps = int(round(self.episode_seconds / self.control_dt))
         self.max_moment, self.max_shear, self.max_rate = float(max_moment), float(max_shear), float(max_rate)
         self.shear_nodes = int(shear_nodes)
         self.forward_reward_weight, self.ctrl_cost_weight = float(forward_reward_weight), float(ctrl_cost_weight)
         self.include_tips, self.include_contacts = bool(include_tips), bool(include_contacts)
         self.reset_noise_scale = float(reset_noise_scale)
-        self.rtol = float(rtol if rtol is not None else base.solver.rtol)
-        self.atol = float(atol if atol is not None else base.solver.atol)
         self.max_body_penetration = float(max_body_penetration)
-        self.work_samples = max(2, int(work_samples))
-        if not (np.isfinite(velocity_error_time) and velocity_error_time >= 0.0):
-            raise ValueError(f"velocity_error_time: expected a finite value >= 0 (s, 0 = off), got {velocity_error_time}")
+        self.max_leg_stretch = float(max_leg_stretch)
+        self.work_samples = int(work_samples)
         self.velocity_error_time = float(velocity_error_time)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.control_dt))}
 
-        model = self.scene.model._replace(
-            has_base_moment=action_mode == "moment",
-            has_shear=action_mode == "shear",
-            has_rate_control=action_mode == "rate",
-        )
-        self.scene = Scene(self.scene.config, self.scene.mesh, model, self.scene.inputs, self.scene.y0, self.scene.body)
         gains = np.zeros(legs)
         if action_mode == "rate":
             gains[self.actuated] = base.controller.kp
-        self._base_inputs = self.scene.inputs._replace(
+        self._base_inputs = checked_inputs(model, self.scene.inputs._replace(
             base_moment=np.zeros(legs), rate_gain=gains, rate_target=np.zeros(legs),
             shear_resultant=np.zeros_like(self.scene.inputs.shear_resultant),
-        )
+        ))
         per_leg = self.shear_nodes if action_mode == "shear" else 1
         self.action_space = spaces.Box(-1.0, 1.0, shape=(len(self.actuated) * per_leg,), dtype=np.float32)
         self.observation_structure = {
@@ -203,62 +255,66 @@ class CiliaBotEnv(gym.Env, EzPickle):
         if self.include_contacts:
             low[-legs:] = 0.0
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        self._shear_basis = _hat_basis(self.scene.mesh, self.shear_nodes) if action_mode == "shear" else None
-        self._solver: RadauSolver | None = None
+        mesh = self.scene.mesh
+        self.layout = ControlLayout(
+            action_mode=ACTION_MODES[action_mode],
+            actuated=self.actuated.astype(np.int64),
+            action_scale={"moment": self.max_moment, "shear": self.max_shear, "rate": self.max_rate}[action_mode],
+            shear_basis=_hat_basis(mesh, self.shear_nodes) if action_mode == "shear" else np.zeros((1,) + mesh.qp_s.shape),
+            control_dt=self.control_dt,
+            sample_offsets=np.linspace(0.0, self.control_dt, self.work_samples),
+            forward_reward_weight=self.forward_reward_weight,
+            ctrl_cost_weight=self.ctrl_cost_weight,
+            include_tips=self.include_tips,
+            include_contacts=self.include_contacts,
+            observation_low=low.astype(np.float64),
+            observation_high=high.astype(np.float64),
+            terrain_x=float(self.scene.config.terrain.x),
+            max_body_penetration=self.max_body_penetration,
+            max_leg_stretch=self.max_leg_stretch,
+            stretch_samples=np.ascontiguousarray(hermite_shape(np.linspace(0.0, 1.0, 9), mesh.element_length)[1]),
+        )
+        self.options = RadauOptions(self.rtol, self.atol, np.inf, MAX_STEPS_PER_CONTROL_STEP,
+                                    float(self.scene.config.solver.contact_tolerance), self.velocity_error_time)
+        self._episode: dict[str, Any] | None = None
+        self.solver_stats = SolverStats()  # over the env's life
         self._figure = None
 
-    # -- helpers --------------------------------------------------------------------------
-    def _inputs_for(self, action: np.ndarray):
-        inputs = self._base_inputs
-        if self.action_mode == "moment":
-            moment = np.zeros(self.scene.legs)
-            moment[self.actuated] = action * self.max_moment
-            return inputs._replace(base_moment=moment)
-        if self.action_mode == "rate":
-            target = np.zeros(self.scene.legs)
-            target[self.actuated] = action * self.max_rate
-            return inputs._replace(rate_target=target)
-        resultant = np.zeros_like(inputs.shear_resultant)
-        values = action.reshape(len(self.actuated), self.shear_nodes) * self.max_shear
-        for leg, nodal in zip(self.actuated, values):
-            resultant[leg] = np.tensordot(nodal, self._shear_basis, axes=1)
-        return inputs._replace(shear_resultant=resultant)
+    # -- episode state ------------------------------------------------------------------
+    def initial_state(self) -> np.ndarray:
+        """The config's initial state plus the velocity noise, from ``np_random``."""
+        y0 = self.scene.y0.copy()
+        nq = self.scene.n_positions
+        y0[nq:] += self.reset_noise_scale * self.np_random.uniform(-1.0, 1.0, size=nq)
+        return y0
 
-    def _observation(self, y: np.ndarray) -> np.ndarray:
-        q_legs, v_legs, body_q, body_v = self.scene.legs_state(y)
-        psi = basal_angles(q_legs)
-        rate = basal_rates(q_legs, v_legs)
-        x_terr = self.scene.config.terrain.x
-        parts = [np.cos(psi), np.sin(psi), rate, [body_q[0] - x_terr], [body_q[2]], body_v]
-        if self.include_tips:
-            parts.append(x_terr - tip_positions(q_legs)[:, 0])
-        if self.include_contacts:
-            parts.append(contact_flags(self.scene.model, y)[: self.scene.legs].astype(float))
-        observation = np.concatenate(parts).astype(np.float32)
-        return np.clip(observation, self.observation_space.low, self.observation_space.high)
+    def _start_episode(self, y0: np.ndarray, t0: float, step_size: float, elapsed_steps: int = 0):
+        body_y = float(y0[self.scene.n_positions - 2])
+        self._episode = {"t": float(t0), "y": np.ascontiguousarray(y0, dtype=float), "h_abs": float(step_size),
+                         "start_y": body_y, "work": 0.0, "elapsed_steps": int(elapsed_steps),
+                         "solver_steps": 0, "solver_rejected": 0}
 
-    def _actuation_power(self, y: np.ndarray, inputs) -> float:
-        """Positive mechanical power of the actuators at one state [W]."""
-        q_legs, v_legs, _, _ = self.scene.legs_state(y)
-        if self.action_mode == "shear":
-            mesh = self.scene.mesh
-            power = 0.0
-            for leg in self.actuated:
-                q, v = q_legs[leg], v_legs[leg]
-                xs, ys = q[mesh.x_dofs] @ mesh.dphi.T, q[mesh.y_dofs] @ mesh.dphi.T
-                xc, yc = q[mesh.x_dofs] @ mesh.ddphi.T, q[mesh.y_dofs] @ mesh.ddphi.T
-                xsd, ysd = v[mesh.x_dofs] @ mesh.dphi.T, v[mesh.y_dofs] @ mesh.dphi.T
-                xcd, ycd = v[mesh.x_dofs] @ mesh.ddphi.T, v[mesh.y_dofs] @ mesh.ddphi.T
-                kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
-                # power of the internal shear: a int F kappadot ds (Eq. 3.13)
-                power += max(0.0, self.scene.model.filament_spacing * np.sum(inputs.shear_resultant[leg] * kappa_rate * mesh.qp_weight))
-            return power
-        rate = basal_rates(q_legs, v_legs)
-        if self.action_mode == "moment":
-            moment = inputs.base_moment
-        else:
-            moment = inputs.rate_gain * (inputs.rate_target - rate)
-        return float(np.sum(np.maximum(moment * rate, 0.0)))
+    def get_state(self) -> dict:
+        """Snapshot of the episode: ``reset(options=env.get_state())`` restores it exactly
+        (state, time and the integrator's next step size)."""
+        if self._episode is None:
+            raise RuntimeError("call reset() before get_state()")
+        e = self._episode
+        return {"state": e["y"].copy(), "time": e["t"], "step_size": e["h_abs"]}
+
+    def __getstate__(self):
+        state = EzPickle.__getstate__(self)
+        state["episode"] = None if self._episode is None else {**self._episode, "y": self._episode["y"].copy()}
+        state["np_random_state"] = None if self._np_random is None else self._np_random.bit_generator.state
+        return state
+
+    def __setstate__(self, state):
+        episode, rng_state = state.pop("episode", None), state.pop("np_random_state", None)
+        EzPickle.__setstate__(self, state)
+        if rng_state is not None:
+            self.np_random = np.random.Generator(getattr(np.random, rng_state["bit_generator"])())
+            self._np_random.bit_generator.state = rng_state
+        self._episode = episode
 
     # -- Gymnasium API --------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -268,102 +324,75 @@ class CiliaBotEnv(gym.Env, EzPickle):
         length), ``"time"`` and ``"step_size"``, as returned by :meth:`get_state`.
         """
         super().reset(seed=seed)
-        if options and "state" in options:
-            y0 = np.asarray(options["state"], dtype=float)
-            if y0.shape != self.scene.y0.shape or not np.all(np.isfinite(y0)):
+        options = options or {}
+        if not isinstance(options, dict) or set(options) - set(RESET_OPTIONS):
+            raise ValueError(f"options: expected a dict with keys among {RESET_OPTIONS}, got {options!r}")
+        if "state" in options:
+            y0 = np.asarray(options["state"], dtype=float) if _is_numeric_array(options["state"]) else None
+            if y0 is None or y0.shape != self.scene.y0.shape or not np.all(np.isfinite(y0)):
                 raise ValueError(f"options['state']: expected a finite array of shape {self.scene.y0.shape}")
-            t0 = float(options.get("time", 0.0))
-            step_size = float(options.get("step_size", 0.0))
+            t0 = options.get("time", 0.0)
+            step_size = options.get("step_size", 0.0)
+            if not (isinstance(t0, Real) and math.isfinite(t0)):
+                raise ValueError(f"options['time']: expected a finite number, got {t0!r}")
+            if not (isinstance(step_size, Real) and math.isfinite(step_size) and step_size >= 0):
+                raise ValueError(f"options['step_size']: expected a finite number >= 0 (0 = automatic), got {step_size!r}")
+            elapsed = int(round(float(t0) / self.control_dt))
         else:
-            y0 = self.scene.y0.copy()
-            nq = self.scene.n_positions
-            y0[nq:] += self.reset_noise_scale * self.np_random.uniform(-1.0, 1.0, size=nq)
-            t0 = 0.0
-            step_size = 0.0
-        self._solver = RadauSolver(self.scene.model, self._base_inputs, t0, y0, rtol=self.rtol, atol=self.atol,
-                                   event_tolerance=self.scene.config.solver.contact_tolerance,
-                                   velocity_error_time=self.velocity_error_time, h_abs=step_size)
-        self._start_y = self.scene.legs_state(y0)[2][1]
-        self._work = 0.0
-        self._observation_now = self._observation(y0)
-        return self._observation_now, self._info(y0, 0.0, 0.0, 0.0, 0)
+            y0, t0, step_size, elapsed = self.initial_state(), 0.0, 0.0, 0
+        self._start_episode(y0, float(t0), float(step_size), elapsed)
+        announce_compilation(observe_state)
+        observation, angles, contact, max_abs_v, max_stretch = observe_state(self.scene.model, self.layout, self._episode["y"])
+        body_q = self._episode["y"][self.scene.n_positions - 3:self.scene.n_positions]
+        return observation.astype(np.float32), self._info(body_q, angles, contact, max_abs_v, max_stretch, 0.0, 0.0, 0)
 
-    def _info(self, y, forward_velocity, work, reward_ctrl, clipped):
-        q_legs, _, body_q, _ = self.scene.legs_state(y)
-        stats = self._solver.stats
-        return {
-            "reward_forward": self.forward_reward_weight * forward_velocity,
-            "reward_ctrl": reward_ctrl,
-            "forward_velocity": forward_velocity,
-            "actuation_work": work,
-            "total_actuation_work": self._work,
-            "distance_travelled": float(body_q[1] - self._start_y),
-            "x_position": float(body_q[0]),
-            "y_position": float(body_q[1]),
-            "tip_contact": contact_flags(self.scene.model, y)[: self.scene.legs].astype(bool),
-            "phase_lags_deg": neighbour_phase_lags(basal_angles(q_legs)),
-            "max_abs_V": float(np.max(np.abs(inextensibility_measure(self.scene.mesh, q_legs)))),
-            "solver_steps": stats.steps,
-            "solver_rejected": stats.rejected,
-            "action_clipped": clipped,
-            "time": float(self._solver.t),
-        }
+    def _info(self, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work, clipped):
+        e = self._episode
+        return step_info(self, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work, e["work"],
+                         e["start_y"], e["solver_steps"], e["solver_rejected"], clipped, e["t"])
 
-    def step(self, action):
-        if self._solver is None:
-            raise RuntimeError("call reset() before step()")
+    def checked_action(self, action) -> tuple[np.ndarray, int]:
+        """(the action as float64 clipped into [-1, 1], the number of clipped entries);
+        ValueError for a wrong shape or non-finite values."""
         action = np.asarray(action, dtype=float)
         if action.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {action.shape}")
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action: expected finite values, got {action}")
-        clipped = int(np.sum(np.abs(action) > 1.0))
-        action = np.clip(action, -1.0, 1.0)
-        inputs = self._inputs_for(action)
-        solver = self._solver
-        y_before = solver.y
-        y_body_before = self.scene.legs_state(y_before)[2][1]
-        t0 = solver.t
-        samples = np.linspace(t0, t0 + self.control_dt, self.work_samples)
-        solver.inputs = inputs
-        try:
-            states = solver.advance(t0 + self.control_dt, samples)
-        except SimulationDiverged as error:
-            info = self._info(y_before, 0.0, 0.0, 0.0, clipped)
-            info["termination_reason"] = f"solver failure: {error}"
-            return self._observation_now, 0.0, False, True, info
-        y = solver.y
-        power = np.array([self._actuation_power(s, inputs) for s in states])
-        work = float(np.trapezoid(power, samples))
-        self._work += work
-        body_q = self.scene.legs_state(y)[2]
-        forward_velocity = float((body_q[1] - y_body_before) / self.control_dt)
-        reward_forward = self.forward_reward_weight * forward_velocity
-        reward_ctrl = -self.ctrl_cost_weight * work / self.control_dt
-        reward = reward_forward + reward_ctrl
-        observation = self._observation(y)
-        self._observation_now = observation
-        info = self._info(y, forward_velocity, work, reward_ctrl, clipped)
-        terminated = False
-        if abs(body_q[2]) > np.pi / 2:
-            terminated, info["termination_reason"] = True, "body flipped"
-        else:
-            corners = self.scene.body.contact_point_offsets
-            c, s = np.cos(body_q[2]), np.sin(body_q[2])
-            depth = body_q[0] + c * corners[:, 0] - s * corners[:, 1] - self.scene.config.terrain.x
-            if np.max(depth) > self.max_body_penetration:
-                terminated, info["termination_reason"] = True, "body crushed into the terrain"
-        truncated = solver.t >= self.episode_seconds - 1e-9
-        if truncated and not terminated:
+        clipped = int(np.count_nonzero(np.abs(action) > 1.0))
+        return np.clip(action, -1.0, 1.0), clipped
+
+    def step(self, action):
+        if self._episode is None:
+            raise RuntimeError("call reset() before step()")
+        action, clipped = self.checked_action(action)
+        e = self._episode
+        announce_compilation(step_robot)
+        outcome = step_robot(self.scene.model, self._base_inputs, self.layout, self.options, e["t"], e["y"],
+                             e["h_abs"], action)
+        self.solver_stats.add_row(outcome.stats)
+        e["solver_steps"] += int(outcome.stats[0])
+        e["solver_rejected"] += int(outcome.stats[1] + outcome.stats[2] + outcome.stats[3])
+        if outcome.status != OK:
+            e["h_abs"] = 0.0
+            info = self._info(outcome.body_q, outcome.basal_angles, outcome.tip_contact, outcome.max_abs_V,
+                              outcome.max_stretch, 0.0, 0.0, clipped)
+            info["termination_reason"] = f"solver failure at t = {outcome.t:.6g} s: {STATUS_TEXT[outcome.status]}"
+            return outcome.observation.astype(np.float32), 0.0, False, True, info
+        e["t"], e["y"], e["h_abs"] = outcome.t, outcome.y, outcome.h_abs
+        e["work"] += outcome.work
+        e["elapsed_steps"] += 1
+        info = self._info(outcome.body_q, outcome.basal_angles, outcome.tip_contact, outcome.max_abs_V,
+                          outcome.max_stretch, outcome.forward_velocity, outcome.work, clipped)
+        terminated = outcome.health != HEALTHY
+        truncated = e["elapsed_steps"] >= self.episode_steps
+        if terminated:
+            info["termination_reason"] = HEALTH_TEXT[outcome.health]
+        elif truncated:
             info["termination_reason"] = "time limit"
         if self.render_mode == "human":
             self.render()
-        return observation, float(reward), terminated, truncated, info
-
-    def get_state(self) -> dict:
-        """Snapshot of the episode: ``reset(options=env.get_state())`` restores it exactly
-        (state, time and the integrator's next step size)."""
-        return {"state": self._solver.y.copy(), "time": float(self._solver.t), "step_size": float(self._solver.h_abs)}
+        return outcome.observation.astype(np.float32), float(outcome.reward), terminated, truncated, info
 
     def render(self):
         """``"rgb_array"``: the current frame as an (H, W, 3) uint8 array; ``"human"``: draw
@@ -374,7 +403,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         from ..plotting import render_frame
 
         human = self.render_mode == "human"
-        frame, self._figure = render_frame(self.scene, self._solver.y, self._figure, show=human)
+        frame, self._figure = render_frame(self.scene, self._episode["y"], self._figure, show=human)
         return None if human else frame
 
     def close(self):
@@ -385,28 +414,79 @@ class CiliaBotEnv(gym.Env, EzPickle):
         self._figure = None
 
 
+def step_info(env, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work, total_work, start_y,
+              solver_steps, solver_rejected, clipped, time) -> dict:
+    """The ``info`` of a step, for one robot (scalars) or a batch (arrays with a leading
+    robot axis)."""
+    return {
+        "reward_forward": env.forward_reward_weight * forward_velocity,
+        "reward_ctrl": -env.ctrl_cost_weight * work / env.control_dt,
+        "forward_velocity": forward_velocity,
+        "actuation_work": work,
+        "total_actuation_work": total_work,
+        "distance_travelled": body_q[..., 1] - start_y,
+        "x_position": body_q[..., 0],
+        "y_position": body_q[..., 1],
+        "tip_contact": contact.astype(bool),
+        "phase_lags_deg": neighbour_phase_lags(angles),
+        "max_abs_V": max_abs_v,
+        "max_local_stretch": max_stretch,
+        "solver_steps": solver_steps,
+        "solver_rejected": solver_rejected,
+        "action_clipped": clipped,
+        "time": time,
+    }
+
+
+def _is_numeric_array(value) -> bool:
+    try:
+        return np.asarray(value).dtype.kind in "iuf"
+    except (TypeError, ValueError):
+        return False
+
+
+def _finite(name: str, value) -> None:
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+        raise ValueError(f"{name}: expected a finite number, got {value!r}")
+
+
+def _positive(name: str, value) -> None:
+    _finite(name, value)
+    if not value > 0:
+        raise ValueError(f"{name}: expected a value > 0, got {value!r}")
+
+
+def _nonnegative(name: str, value) -> None:
+    _finite(name, value)
+    if value < 0:
+        raise ValueError(f"{name}: expected a value >= 0, got {value!r}")
+
+
 def _actuated_indices(actuated_legs, legs: int) -> np.ndarray:
     if actuated_legs is None:
         return np.arange(legs)
-    if isinstance(actuated_legs, (int, np.integer)):
+    if isinstance(actuated_legs, (int, np.integer)) and not isinstance(actuated_legs, bool):
         if not 1 <= actuated_legs <= legs:
             raise ValueError(f"actuated_legs: expected an int in [1, {legs}], got {actuated_legs}")
         return np.unique(np.round(np.linspace(0, legs - 1, int(actuated_legs))).astype(int))
-    indices = np.asarray(actuated_legs, dtype=int)
-    if indices.size == 0 or indices.min() < 0 or indices.max() >= legs or len(set(indices.tolist())) != indices.size:
-        raise ValueError(f"actuated_legs: expected distinct leg indices in [0, {legs - 1}], got {actuated_legs}")
+    try:
+        indices = np.asarray(actuated_legs, dtype=int)
+    except (TypeError, ValueError):
+        indices = np.empty(0, dtype=int)
+    if (indices.ndim != 1 or indices.size == 0 or indices.min() < 0 or indices.max() >= legs
+            or len(set(indices.tolist())) != indices.size):
+        raise ValueError(f"actuated_legs: expected None, an int or distinct leg indices in [0, {legs - 1}], "
+                         f"got {actuated_legs!r}")
     return np.sort(indices)
 
 
 def _hat_basis(mesh, count: int) -> np.ndarray:
     """F(s) at the quadrature points (count, E, Q) for unit shear density at each of
     ``count`` evenly spaced control points (piecewise-linear hat functions)."""
-    from ..scene import shear_resultant
-
     control = np.linspace(0.0, mesh.length, count)
     basis = []
     for k in range(count):
         unit = np.zeros(count)
         unit[k] = 1.0
         basis.append(shear_resultant(mesh, np.interp(mesh.node_s, control, unit)))
-    return np.array(basis)
+    return np.ascontiguousarray(np.array(basis))

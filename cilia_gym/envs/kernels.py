@@ -1,0 +1,351 @@
+"""One control step of CiliaBot as numba kernels: actuation from the action, integration,
+observation, reward terms, actuation work and health, for one robot or a batch.
+
+Plain functions on arrays (the Gymnasium classes in :mod:`cilia_gym.envs.ciliabot` and
+:mod:`cilia_gym.envs.vector` only orchestrate). :func:`step_robot` is the single env's
+step; :func:`step_batch` runs it for K robots with ``prange`` (each robot with its own
+integrator step size and contact set), so a robot of a batch follows exactly the
+trajectory of a single env with the same state and actions.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit, prange
+
+from ..physics.body import body_point
+from ..physics.contact import penetration
+from ..physics.inextensibility import local_stretch
+from ..radau import OK
+from ..system import BODY_FREE, Inputs, contact_flags, integrate_robot, leg_dofs, state_sizes
+
+MOMENT, SHEAR, RATE = 0, 1, 2  # ControlLayout.action_mode
+HEALTHY, FLIPPED, CRUSHED, OVERSTRETCHED = 0, 1, 2, 3  # StepOutcome.health
+HEALTH_TEXT = {
+    FLIPPED: "body flipped",
+    CRUSHED: "body crushed into the terrain",
+    OVERSTRETCHED: "leg stretched beyond max_leg_stretch: the model left its valid range",
+}
+STATS_FIELDS = 11  # RadauStats as an int row
+
+
+class ControlLayout(NamedTuple):
+    """Everything about the env's control step that does not change during an episode."""
+
+    action_mode: int  # MOMENT, SHEAR or RATE
+    actuated: np.ndarray  # (k,) int64 leg indices
+    action_scale: float  # max_moment [N m], max_shear [N/m] or max_rate [rad/s]
+    shear_basis: np.ndarray  # (shear_nodes, E, Q): F(s) of a unit density at each control point
+    control_dt: float
+    sample_offsets: np.ndarray  # (S,) times of the work samples after the step's start, 0 .. control_dt
+    forward_reward_weight: float
+    ctrl_cost_weight: float
+    include_tips: bool
+    include_contacts: bool
+    observation_low: np.ndarray
+    observation_high: np.ndarray
+    terrain_x: float
+    max_body_penetration: float
+    max_leg_stretch: float
+    stretch_samples: np.ndarray  # (S, 4) Hermite slope shape functions at sample points of an element
+
+
+class StepOutcome(NamedTuple):
+    """What one control step returns."""
+
+    status: int  # the integrator's (cilia_gym.radau OK, ...); the other fields are then those of y
+    t: float
+    y: np.ndarray
+    h_abs: float
+    stats: np.ndarray  # (STATS_FIELDS,) int64, the RadauStats of the step
+    observation: np.ndarray  # float64, clipped into the bounds
+    reward: float
+    forward_velocity: float
+    work: float  # positive work of the actuators over the step [J]
+    body_q: np.ndarray  # (3,)
+    basal_angles: np.ndarray  # (N,)
+    tip_contact: np.ndarray  # (N,) int8
+    max_abs_V: float
+    max_stretch: float
+    health: int  # HEALTHY, FLIPPED, CRUSHED or OVERSTRETCHED
+
+
+@njit(cache=True)
+def control_inputs(base_inputs, layout, action):
+    """The integrator's inputs for an action in [-1, 1] (zero-order hold over the step)."""
+    legs = base_inputs.base_moment.shape[0]
+    base_moment = base_inputs.base_moment
+    rate_target = base_inputs.rate_target
+    shear_resultant = base_inputs.shear_resultant
+    if layout.action_mode == MOMENT:
+        base_moment = np.zeros(legs)
+        for i in range(layout.actuated.shape[0]):
+            base_moment[layout.actuated[i]] = action[i] * layout.action_scale
+    elif layout.action_mode == RATE:
+        rate_target = np.zeros(legs)
+        for i in range(layout.actuated.shape[0]):
+            rate_target[layout.actuated[i]] = action[i] * layout.action_scale
+    else:
+        shear_resultant = np.zeros_like(base_inputs.shear_resultant)
+        nodes = layout.shear_basis.shape[0]
+        for i in range(layout.actuated.shape[0]):
+            leg = layout.actuated[i]
+            for c in range(nodes):
+                value = action[i * nodes + c] * layout.action_scale
+                shear_resultant[leg] += value * layout.shear_basis[c]
+    return Inputs(base_moment, rate_target, base_inputs.rate_gain, shear_resultant)
+
+
+@njit(cache=True)
+def actuation_power(model, inputs, action_mode, y):
+    """Positive mechanical power of the actuators at one state [W], leg by leg:
+    base moments max(M0 (psidot(0) - thetadot), 0) (the relative rate when the motor sits in
+    the body, ``reaction_on_body``; Eqs. 3.21, 3.25), internal shear max(a int F kappadot ds, 0)
+    (Eq. 3.13)."""
+    free, body, nq = state_sizes(model)
+    f0 = model.first_dof
+    body_rate = 0.0
+    if body == 3 and model.reaction_on_body:
+        body_rate = y[2 * nq - 1]
+    power = 0.0
+    for k in range(model.legs):
+        o = k * free - f0
+        if action_mode == SHEAR:
+            shear = inputs.shear_resultant[k]
+            total = 0.0
+            for e in range(model.x_dofs.shape[0]):
+                for p in range(model.qp_weight.shape[0]):
+                    if shear[e, p] == 0.0:
+                        continue
+                    xs = ys = xc = yc = xsd = ysd = xcd = ycd = 0.0
+                    for j in range(4):
+                        ix = o + model.x_dofs[e, j]
+                        iy = o + model.y_dofs[e, j]
+                        xs += model.dphi[p, j] * y[ix]
+                        ys += model.dphi[p, j] * y[iy]
+                        xc += model.ddphi[p, j] * y[ix]
+                        yc += model.ddphi[p, j] * y[iy]
+                        xsd += model.dphi[p, j] * y[nq + ix]
+                        ysd += model.dphi[p, j] * y[nq + iy]
+                        xcd += model.ddphi[p, j] * y[nq + ix]
+                        ycd += model.ddphi[p, j] * y[nq + iy]
+                    kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
+                    total += shear[e, p] * kappa_rate * model.qp_weight[p]
+            power += max(0.0, model.filament_spacing * total)
+        else:
+            xs = y[o + 1]
+            ys = y[o + 3]
+            rate = (xs * y[nq + o + 3] - ys * y[nq + o + 1]) / (xs * xs + ys * ys)
+            if action_mode == MOMENT:
+                moment = inputs.base_moment[k]
+            else:
+                moment = inputs.rate_gain[k] * (inputs.rate_target[k] - rate)
+            power += max(0.0, moment * (rate - body_rate))
+    return power
+
+
+@njit(cache=True)
+def observe(model, layout, y, observation, basal_angles, tip_contact):
+    """Fill the observation (layout: see CiliaBotEnv), the basal angles and contact flags."""
+    free, body, nq = state_sizes(model)
+    legs = model.legs
+    f0 = model.first_dof
+    flags = contact_flags(model, y)
+    for k in range(legs):
+        o = k * free - f0
+        xs = y[o + 1]
+        ys = y[o + 3]
+        psi = np.arctan2(ys, xs)
+        basal_angles[k] = psi
+        observation[k] = np.cos(psi)
+        observation[legs + k] = np.sin(psi)
+        observation[2 * legs + k] = (xs * y[nq + o + 3] - ys * y[nq + o + 1]) / (xs * xs + ys * ys)
+        tip_contact[k] = flags[k]
+    i = 3 * legs
+    b = legs * free
+    observation[i] = y[b] - layout.terrain_x
+    observation[i + 1] = y[b + 2]
+    for a in range(3):
+        observation[i + 2 + a] = y[nq + b + a]
+    i += 5
+    tip = leg_dofs(model) - 4
+    if layout.include_tips:
+        for k in range(legs):
+            observation[i + k] = layout.terrain_x - y[k * free - f0 + tip]
+        i += legs
+    if layout.include_contacts:
+        for k in range(legs):
+            observation[i + k] = flags[k]
+    for j in range(observation.shape[0]):
+        observation[j] = min(max(observation[j], layout.observation_low[j]), layout.observation_high[j])
+
+
+@njit(cache=True)
+def leg_measures(model, layout, y):
+    """(max |V| over legs (Eq. 3.40), max local stretch | |r'| - 1 | over legs and s)."""
+    free, _, _ = state_sizes(model)
+    m = leg_dofs(model)
+    q = np.empty(m)
+    worst_v = 0.0
+    worst_stretch = 0.0
+    for k in range(model.legs):
+        for d in range(m):
+            q[d] = model.clamped_q[k, d] if d < model.first_dof else y[k * free + d - model.first_dof]
+        measure = 0.0
+        for e in range(model.x_dofs.shape[0]):
+            for p in range(model.qp_weight.shape[0]):
+                xs = ys = 0.0
+                for j in range(4):
+                    xs += model.dphi[p, j] * q[model.x_dofs[e, j]]
+                    ys += model.dphi[p, j] * q[model.y_dofs[e, j]]
+                measure += (xs * xs + ys * ys - 1.0) * model.qp_weight[p]
+        worst_v = max(worst_v, abs(measure))
+        worst_stretch = max(worst_stretch, local_stretch(q, model.x_dofs, model.y_dofs, layout.stretch_samples))
+    return worst_v, worst_stretch
+
+
+@njit(cache=True)
+def body_health(model, layout, y, max_stretch):
+    free, body, _ = state_sizes(model)
+    if body == 3:
+        body_q = y[model.legs * free:model.legs * free + 3]
+        if abs(body_q[2]) > np.pi / 2:
+            return FLIPPED
+        for c in range(2):
+            px, py, _, _ = body_point(body_q, model.contact_point_offsets[c, 0], model.contact_point_offsets[c, 1])
+            depth, _, _ = penetration(px, py, np.array([layout.terrain_x]))
+            if depth > layout.max_body_penetration:
+                return CRUSHED
+    if max_stretch > layout.max_leg_stretch:
+        return OVERSTRETCHED
+    return HEALTHY
+
+
+@njit(cache=True)
+def step_robot(model, base_inputs, layout, options, t, y, h_abs, action):
+    """One control step of one robot from (t, y) with the integrator's proposed step size
+    ``h_abs``: a :class:`StepOutcome`. The action is taken as given (clipped and checked by
+    the caller)."""
+    inputs = control_inputs(base_inputs, layout, action)
+    free, body, nq = state_sizes(model)
+    samples = t + layout.sample_offsets
+    samples[-1] = t + layout.control_dt
+    progress = np.zeros(1)
+    result = integrate_robot(model, inputs, t, y, t + layout.control_dt, samples, options, h_abs, progress)
+    stats = np.array([
+        result.stats.steps, result.stats.rejected_error, result.stats.rejected_newton, result.stats.rejected_event,
+        result.stats.rhs_evals, result.stats.jac_evals, result.stats.factorizations, result.stats.linear_solves,
+        result.stats.newton_iterations, result.stats.newton_failures, result.stats.event_switches,
+    ], dtype=np.int64)
+    legs = model.legs
+    observation = np.zeros(layout.observation_low.shape[0])
+    basal_angles = np.zeros(legs)
+    tip_contact = np.zeros(legs, dtype=np.int8)
+    body_q = np.zeros(3)
+    y_end = result.y
+    if result.status != OK:
+        y_end = y  # the last finite state: the step's start
+    observe(model, layout, y_end, observation, basal_angles, tip_contact)
+    max_abs_v, max_stretch = leg_measures(model, layout, y_end)
+    if body == 3:
+        for a in range(3):
+            body_q[a] = y_end[legs * free + a]
+    if result.status != OK:
+        return StepOutcome(result.status, result.t, y, result.h_abs, stats, observation, 0.0, 0.0, 0.0, body_q,
+                           basal_angles, tip_contact, max_abs_v, max_stretch, HEALTHY)
+    # trapezoidal rule over the dense-output samples
+    work = 0.0
+    previous = actuation_power(model, inputs, layout.action_mode, result.outputs[0])
+    for s in range(1, samples.shape[0]):
+        current = actuation_power(model, inputs, layout.action_mode, result.outputs[s])
+        work += 0.5 * (samples[s] - samples[s - 1]) * (previous + current)
+        previous = current
+    forward_velocity = 0.0
+    if body == 3:
+        forward_velocity = (y_end[legs * free + 1] - y[legs * free + 1]) / layout.control_dt
+    reward = (layout.forward_reward_weight * forward_velocity
+              - layout.ctrl_cost_weight * work / layout.control_dt)
+    health = body_health(model, layout, y_end, max_stretch)
+    if health != HEALTHY:
+        reward = 0.0  # a step that leaves the valid range earns nothing (no reward to hack)
+    return StepOutcome(OK, result.t, y_end, result.h_abs, stats, observation, reward, forward_velocity, work, body_q,
+                       basal_angles, tip_contact, max_abs_v, max_stretch, health)
+
+
+class BatchOutcome(NamedTuple):
+    """:class:`StepOutcome` of K robots, one row each (scalars as (K,) arrays)."""
+
+    status: np.ndarray
+    t: np.ndarray
+    y: np.ndarray
+    h_abs: np.ndarray
+    stats: np.ndarray
+    observation: np.ndarray
+    reward: np.ndarray
+    forward_velocity: np.ndarray
+    work: np.ndarray
+    body_q: np.ndarray
+    basal_angles: np.ndarray
+    tip_contact: np.ndarray
+    max_abs_V: np.ndarray
+    max_stretch: np.ndarray
+    health: np.ndarray
+
+
+@njit(cache=True)
+def step_batch(model, base_inputs, layout, options, t, y, h_abs, actions):
+    """:func:`step_robot` for K robots (rows of ``t``, ``y``, ``h_abs``, ``actions``), in
+    parallel over the cores: a :class:`BatchOutcome`."""
+    count = t.shape[0]
+    legs = model.legs
+    batch = BatchOutcome(
+        np.zeros(count, dtype=np.int64), np.zeros(count), np.zeros((count, y.shape[1])), np.zeros(count),
+        np.zeros((count, STATS_FIELDS), dtype=np.int64), np.zeros((count, layout.observation_low.shape[0])),
+        np.zeros(count), np.zeros(count), np.zeros(count), np.zeros((count, 3)), np.zeros((count, legs)),
+        np.zeros((count, legs), dtype=np.int8), np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64),
+    )
+    step_rows(model, base_inputs, layout, options, t, y, h_abs, actions, batch.status, batch.t, batch.y, batch.h_abs,
+              batch.stats, batch.observation, batch.reward, batch.forward_velocity, batch.work, batch.body_q,
+              batch.basal_angles, batch.tip_contact, batch.max_abs_V, batch.max_stretch, batch.health)
+    return batch
+
+
+@njit(cache=True, parallel=True)
+def step_rows(model, base_inputs, layout, options, t, y, h_abs, actions, status, t_out, y_out, h_out, stats,
+              observation, reward, forward_velocity, work, body_q, basal_angles, tip_contact, max_abs_v,
+              max_stretch, health):
+    """The parallel loop of :func:`step_batch`, writing into the fields of its outcome."""
+    for r in prange(t.shape[0]):
+        outcome = step_robot(model, base_inputs, layout, options, t[r], y[r], h_abs[r], actions[r])
+        status[r] = outcome.status
+        t_out[r] = outcome.t
+        y_out[r, :] = outcome.y
+        h_out[r] = outcome.h_abs
+        stats[r, :] = outcome.stats
+        observation[r, :] = outcome.observation
+        reward[r] = outcome.reward
+        forward_velocity[r] = outcome.forward_velocity
+        work[r] = outcome.work
+        body_q[r, :] = outcome.body_q
+        basal_angles[r, :] = outcome.basal_angles
+        tip_contact[r, :] = outcome.tip_contact
+        max_abs_v[r] = outcome.max_abs_V
+        max_stretch[r] = outcome.max_stretch
+        health[r] = outcome.health
+
+
+@njit(cache=True)
+def observe_state(model, layout, y):
+    """(observation, basal angles, contact flags, max |V|, max stretch) of a state (reset)."""
+    observation = np.zeros(layout.observation_low.shape[0])
+    basal_angles = np.zeros(model.legs)
+    tip_contact = np.zeros(model.legs, dtype=np.int8)
+    observe(model, layout, y, observation, basal_angles, tip_contact)
+    max_abs_v, max_stretch = leg_measures(model, layout, y)
+    return observation, basal_angles, tip_contact, max_abs_v, max_stretch
+
+
+__all__ = ["ControlLayout", "StepOutcome", "BatchOutcome", "step_robot", "step_batch", "observe_state",
+           "MOMENT", "SHEAR", "RATE", "HEALTH_TEXT", "BODY_FREE"]

@@ -1,0 +1,43 @@
+"""The registered CiliaBot ids (see the Version History in :class:`~cilia_gym.envs.ciliabot.CiliaBotEnv`).
+
+``-v1`` ids have a native vector env: ``gym.make_vec("CiliaBot-v1", num_envs=K,
+vectorization_mode="vector_entry_point")``. Worker processes that never import cilia_gym
+(e.g. SB3's ``SubprocVecEnv`` with the spawn/forkserver start methods) find the ids through
+the module prefix, ``"cilia_gym:CiliaBot-v1"`` (Gymnasium 1.x has no plugin entry points).
+"""
+
+from __future__ import annotations
+
+import math
+
+from gymnasium.envs.registration import register, registry
+
+CONTROL_DT = 0.05
+EPISODE_SECONDS = 20.0
+ENTRY_POINT = "cilia_gym.envs.ciliabot:CiliaBotEnv"
+VECTOR_ENTRY_POINT = "cilia_gym.envs.vector:CiliaBotVectorEnv"
+
+ACTUATIONS = {
+    # all nine legs actuated by base moments
+    "CiliaBot": {"action_mode": "moment"},
+    # only 3 of the 9 legs (1, 5, 9) actuated; the others passive
+    "CiliaBotReduced": {"action_mode": "moment", "actuated_legs": 3},
+    # target basal rates tracked by the continuous P-law
+    "CiliaBotRate": {"action_mode": "rate"},
+    # internal shear densities only (cilia-like actuation), no base moments
+    "CiliaBotShear": {"action_mode": "shear"},
+}
+# v0: the thesis dynamics and the defaults these ids had when models were trained on them
+V0_KWARGS = {"control_dt": CONTROL_DT, "episode_seconds": EPISODE_SECONDS, "max_moment": 50.0,
+             "internal_damping": 0.0, "reaction_on_body": False, "max_leg_stretch": math.inf}
+
+
+def register_envs() -> None:
+    for name, actuation in ACTUATIONS.items():
+        if f"{name}-v0" not in registry:
+            register(id=f"{name}-v0", entry_point=ENTRY_POINT,
+                     max_episode_steps=int(round(EPISODE_SECONDS / CONTROL_DT)), kwargs={**actuation, **V0_KWARGS})
+        if f"{name}-v1" not in registry:
+            # the env ends its episodes itself after episode_seconds, whatever control_dt is
+            register(id=f"{name}-v1", entry_point=ENTRY_POINT, vector_entry_point=VECTOR_ENTRY_POINT,
+                     kwargs=dict(actuation))

@@ -1,0 +1,160 @@
+"""K CiliaBots stepped in one numba call: a native Gymnasium vector env and an SB3 VecEnv.
+
+``gym.make_vec("CiliaBot-v1", num_envs=K, vectorization_mode="vector_entry_point", **kwargs)``
+builds :class:`CiliaBotVectorEnv`; :func:`cilia_gym.envs.kernels.step_batch` steps all K
+robots in parallel over the cores (``prange``), each with its own integrator step size and
+contact set. With the same seeds and actions, robot i follows exactly the trajectory of a
+single ``CiliaBotEnv`` reset with seed ``seed + i``.
+
+Autoreset: same step (``metadata["autoreset_mode"]``): a robot whose episode ends is reset
+inside that ``step``; its last observation and info are in ``infos["final_obs"]`` and
+``infos["final_info"]``. :class:`CiliaBotVecEnv` exposes the same batch as a
+stable-baselines3 ``VecEnv`` (``terminal_observation`` in each done robot's info).
+"""
+
+from __future__ import annotations
+
+from numbers import Integral
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..radau import OK, STATUS_TEXT
+from ..solver import SolverStats, announce_compilation
+from .ciliabot import CiliaBotEnv, step_info
+from .kernels import HEALTH_TEXT, HEALTHY, observe_state, step_batch
+
+
+class CiliaBotVectorEnv(VectorEnv):
+    """``num_envs`` robots of one :class:`~cilia_gym.envs.ciliabot.CiliaBotEnv` configuration
+    (same kwargs, ``render_mode`` None); observations (K, obs), actions (K, act)."""
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, **env_kwargs):
+        if not isinstance(num_envs, Integral) or isinstance(num_envs, bool) or num_envs < 1:
+            raise ValueError(f"num_envs: expected an int >= 1, got {num_envs!r}")
+        if env_kwargs.get("render_mode") is not None:
+            raise ValueError("render_mode: the vector env does not render; render a single CiliaBotEnv instead")
+        self.env = CiliaBotEnv(**env_kwargs)  # the configuration, spaces and kernels' inputs
+        self.num_envs = int(num_envs)
+        self.single_observation_space = self.env.observation_space
+        self.single_action_space = self.env.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.render_mode = None
+        self.metadata = {**self.metadata, "render_fps": self.env.metadata["render_fps"]}
+        n = self.env.scene.y0.shape[0]
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._t = np.zeros(self.num_envs)
+        self._y = np.zeros((self.num_envs, n))
+        self._h = np.zeros(self.num_envs)
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._start_y = np.zeros(self.num_envs)
+        self._work = np.zeros(self.num_envs)
+        self._solver_steps = np.zeros(self.num_envs, dtype=np.int64)
+        self._solver_rejected = np.zeros(self.num_envs, dtype=np.int64)
+        self._started = False
+        self.solver_stats = SolverStats()
+
+    def _reset_robot(self, i: int, seed: int | None) -> np.ndarray:
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], _ = seeding.np_random(seed)
+        self.env._np_random = self._rngs[i]  # the single env's own noise, from robot i's generator
+        y0 = self.env.initial_state()
+        self._t[i], self._y[i], self._h[i] = 0.0, y0, 0.0
+        self._elapsed[i] = self._solver_steps[i] = self._solver_rejected[i] = 0
+        self._start_y[i] = y0[self.env.scene.n_positions - 2]
+        self._work[i] = 0.0
+        return observe_state(self.env.scene.model, self.env.layout, self._y[i])
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        """Reset every robot; an int ``seed`` seeds robot i with ``seed + i``."""
+        if options:
+            raise ValueError(f"options: the vector env takes no reset options, got {options!r}")
+        if seed is None or isinstance(seed, Integral):
+            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed: expected an int, None or {self.num_envs} seeds, got {len(seeds)}")
+        announce_compilation(observe_state)
+        observed = [self._reset_robot(i, s) for i, s in enumerate(seeds)]
+        self._started = True
+        observation = np.array([o[0] for o in observed], dtype=np.float32)
+        infos = self._infos(np.array([self._y[i, self.env.scene.n_positions - 3:self.env.scene.n_positions]
+                                      for i in range(self.num_envs)]),
+                            np.array([o[1] for o in observed]), np.array([o[2] for o in observed]),
+                            np.array([o[3] for o in observed]), np.array([o[4] for o in observed]),
+                            np.zeros(self.num_envs), np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=np.int64))
+        return observation, infos
+
+    def _infos(self, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work, clipped) -> dict:
+        info = step_info(self.env, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work,
+                         self._work.copy(), self._start_y, self._solver_steps.copy(), self._solver_rejected.copy(),
+                         clipped, self._t.copy())
+        mask = np.ones(self.num_envs, dtype=bool)
+        return {**info, **{f"_{key}": mask for key in info}}
+
+    def step(self, actions):
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        actions = np.asarray(actions, dtype=float)
+        shape = (self.num_envs, *self.single_action_space.shape)
+        if actions.shape != shape:
+            raise ValueError(f"actions: expected shape {shape}, got {actions.shape}")
+        if not np.all(np.isfinite(actions)):
+            raise ValueError("actions: expected finite values, got non-finite entries in rows "
+                             f"{np.flatnonzero(~np.all(np.isfinite(actions), axis=1)).tolist()}")
+        clipped = np.count_nonzero(np.abs(actions) > 1.0, axis=1)
+        actions = np.ascontiguousarray(np.clip(actions, -1.0, 1.0))
+        announce_compilation(step_batch)
+        env = self.env
+        batch = step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t, self._y, self._h, actions)
+        for row in batch.stats:
+            self.solver_stats.add_row(row)
+        failed = batch.status != OK
+        ok = ~failed
+        self._t[ok], self._y[ok], self._h[ok] = batch.t[ok], batch.y[ok], batch.h_abs[ok]
+        self._h[failed] = 0.0
+        self._work[ok] += batch.work[ok]
+        self._elapsed[ok] += 1
+        self._solver_steps += batch.stats[:, 0]
+        self._solver_rejected += batch.stats[:, 1:4].sum(axis=1)
+        forward_velocity = np.where(ok, batch.forward_velocity, 0.0)
+        work = np.where(ok, batch.work, 0.0)
+        rewards = np.where(ok, batch.reward, 0.0)
+        terminated = ok & (batch.health != HEALTHY)
+        truncated = failed | (ok & ~terminated & (self._elapsed >= env.episode_steps))
+        infos = self._infos(batch.body_q, batch.basal_angles, batch.tip_contact, batch.max_abs_V, batch.max_stretch,
+                            forward_velocity, work, clipped)
+        reasons = np.full(self.num_envs, None, dtype=object)
+        for i in np.flatnonzero(terminated | truncated):
+            if failed[i]:
+                reasons[i] = f"solver failure at t = {batch.t[i]:.6g} s: {STATUS_TEXT[int(batch.status[i])]}"
+            elif terminated[i]:
+                reasons[i] = HEALTH_TEXT[int(batch.health[i])]
+            else:
+                reasons[i] = "time limit"
+        done = terminated | truncated
+        infos["termination_reason"], infos["_termination_reason"] = reasons, done
+        observation = batch.observation.astype(np.float32)
+        if np.any(done):
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            final_info: dict = {}
+            for i in np.flatnonzero(done):
+                final_obs[i] = observation[i].copy()
+                final_info = self._add_info(final_info, {k: v[i] for k, v in infos.items() if not k.startswith("_")}, i)
+                observation[i] = self._reset_robot(i, None)[0]
+            infos["final_obs"], infos["_final_obs"] = final_obs, done
+            infos["final_info"], infos["_final_info"] = final_info, done
+        return observation, rewards.astype(np.float64), terminated, truncated, infos
+
+    def get_state(self, i: int) -> dict:
+        """Snapshot of robot i, in the form of :meth:`CiliaBotEnv.get_state`."""
+        return {"state": self._y[i].copy(), "time": float(self._t[i]), "step_size": float(self._h[i])}
+
+    def close_extras(self, **kwargs):
+        self.env.close()
