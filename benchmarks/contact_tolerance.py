@@ -54,7 +54,7 @@ def env_run(tolerance: float, policy: str, repeats: int) -> tuple[float, int, in
             action = np.zeros(9) if policy == "zero" else rng.uniform(-1.0, 1.0, 9)
             env.step(action)
         walls.append(time.perf_counter() - start)
-    stats = env._solver.stats
+    stats = env.solver_stats
     return statistics.median(walls), stats.steps, stats.contact_switches
 
 

@@ -91,7 +91,7 @@ def _random(task: dict) -> dict:
         if terminated or truncated:
             break
     wall = time.perf_counter() - start
-    stats = env._solver.stats
+    stats = env.solver_stats if hasattr(env, "solver_stats") else env._solver.stats  # old code: _solver
     return {"env_steps": done, "integrator_steps_per_env_step": stats.steps / done,
             "rejected_per_env_step": stats.rejected / done, "env_steps_per_s": done / wall,
             "ended": info.get("termination_reason", "")}

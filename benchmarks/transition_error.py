@@ -79,7 +79,7 @@ def reference(action_mode: str, seconds: float, rtol: float, max_moment: float, 
     steps = int(round(seconds / 0.05))
     env = make_env(action_mode, rtol, rtol * 1e-3, 0.0, contact_tolerance=1e-8, max_moment=max_moment, overrides=overrides)
     start = time.perf_counter()
-    (states, ended), wall, solver_steps = trajectory(env, steps), time.perf_counter() - start, env._solver.stats.steps
+    (states, ended), wall, solver_steps = trajectory(env, steps), time.perf_counter() - start, env.solver_stats.steps
     check = transition_errors(make_env(action_mode, 10 * rtol, 1e-2 * rtol, 0.0, contact_tolerance=1e-8,
                                        max_moment=max_moment, overrides=overrides), states)
     meta = {"action_mode": action_mode, "max_moment": max_moment, "overrides": overrides, "seconds": seconds,

@@ -118,10 +118,10 @@ class CiliaBotEnv(gym.Env, EzPickle):
         integrator's velocity error estimate by h / T (T in s); its error per step is
         measured by ``python -m benchmarks.transition_error`` (docs/numerics.md).
     internal_damping: Kelvin-Voigt time c of the legs' bending [s] (``leg.internal_damping``;
-        overrides the config). It damps the mesh's highest bending modes, which otherwise
-        set the step under changing actions (docs/numerics.md).
+        None = the config's). It damps the mesh's highest bending modes, which otherwise set
+        the step under changing actions (docs/numerics.md). The -v1 ids set 1e-3.
     reaction_on_body: the body takes the reaction of every base moment
-        (``actuation.reaction_on_body``; overrides the config).
+        (``actuation.reaction_on_body``; None = the config's). The -v1 ids set True.
     render_mode: None, "rgb_array" or "human".
     config_overrides: dotted config keys applied to ``config``, e.g.
         ``{"springs.alpha": 50.0}`` (JSON-friendly, so training and evaluation files can
@@ -163,8 +163,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
         max_leg_stretch: float = 0.25,
         work_samples: int = 5,
         velocity_error_time: float = 0.0,
-        internal_damping: float = 1e-3,
-        reaction_on_body: bool = True,
+        internal_damping: float | None = None,
+        reaction_on_body: bool | None = None,
         render_mode: str | None = None,
         config_overrides: dict[str, Any] | None = None,
     ):
@@ -189,14 +189,15 @@ class CiliaBotEnv(gym.Env, EzPickle):
             raise ValueError(f"max_leg_stretch: expected a value > 0 (inf = never end), got {max_leg_stretch!r}")
         for name, value in (("forward_reward_weight", forward_reward_weight), ("ctrl_cost_weight", ctrl_cost_weight)):
             _finite(name, value)
-        for name, value in (("reset_noise_scale", reset_noise_scale), ("velocity_error_time", velocity_error_time),
-                            ("internal_damping", internal_damping)):
+        for name, value in (("reset_noise_scale", reset_noise_scale), ("velocity_error_time", velocity_error_time)):
             _nonnegative(name, value)
+        if internal_damping is not None:
+            _nonnegative("internal_damping", internal_damping)
         for name, value, low in (("shear_nodes", shear_nodes, 2), ("work_samples", work_samples, 2)):
             if not isinstance(value, Integral) or isinstance(value, bool) or value < low:
                 raise ValueError(f"{name}: expected an int >= {low}, got {value!r}")
         for name, value in (("include_tips", include_tips), ("include_contacts", include_contacts),
-                            ("reaction_on_body", reaction_on_body)):
+                            ("reaction_on_body", True if reaction_on_body is None else reaction_on_body)):
             if not isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{name}: expected a bool, got {value!r}")
         base = load_config(config, config_overrides)
@@ -206,11 +207,12 @@ class CiliaBotEnv(gym.Env, EzPickle):
         self.atol = float(atol if atol is not None else base.solver.atol)
         if not (0.0 < self.rtol < 1.0 and self.atol > 0.0 and math.isfinite(self.atol)):
             raise ValueError(f"rtol, atol: expected 0 < rtol < 1 and a finite atol > 0, got {rtol!r}, {atol!r}")
-        scene = build_scene(base.override({
-            "controller.mode": "p_law" if action_mode == "rate" else "none",
-            "leg.internal_damping": float(internal_damping),
-            "actuation.reaction_on_body": bool(reaction_on_body),
-        }))
+        overrides = {"controller.mode": "p_law" if action_mode == "rate" else "none"}
+        if internal_damping is not None:
+            overrides["leg.internal_damping"] = float(internal_damping)
+        if reaction_on_body is not None:
+            overrides["actuation.reaction_on_body"] = bool(reaction_on_body)
+        scene = build_scene(base.override(overrides))
         model = scene.model._replace(has_base_moment=action_mode == "moment", has_shear=action_mode == "shear",
                                      has_rate_control=action_mode == "rate")
         self.scene: Scene = Scene(scene.config, scene.mesh, model, scene.inputs, scene.y0, scene.body)
@@ -277,7 +279,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         self.options = RadauOptions(self.rtol, self.atol, np.inf, MAX_STEPS_PER_CONTROL_STEP,
                                     float(self.scene.config.solver.contact_tolerance), self.velocity_error_time)
         self._episode: dict[str, Any] | None = None
-        self.solver_stats = SolverStats()  # over the env's life
+        self.solver_stats = SolverStats()  # of the current episode
         self._figure = None
 
     # -- episode state ------------------------------------------------------------------
@@ -341,6 +343,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         else:
             y0, t0, step_size, elapsed = self.initial_state(), 0.0, 0.0, 0
         self._start_episode(y0, float(t0), float(step_size), elapsed)
+        self.solver_stats = SolverStats()
         announce_compilation(observe_state)
         observation, angles, contact, max_abs_v, max_stretch = observe_state(self.scene.model, self.layout, self._episode["y"])
         body_q = self._episode["y"][self.scene.n_positions - 3:self.scene.n_positions]

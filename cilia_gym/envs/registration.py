@@ -29,7 +29,9 @@ ACTUATIONS = {
 }
 # v0: the thesis dynamics and the defaults these ids had when models were trained on them
 V0_KWARGS = {"control_dt": CONTROL_DT, "episode_seconds": EPISODE_SECONDS, "max_moment": 50.0,
-             "internal_damping": 0.0, "reaction_on_body": False, "max_leg_stretch": math.inf}
+             "max_leg_stretch": math.inf}
+# v1: motors in the body, Kelvin-Voigt damping of the legs (the class defaults do the rest)
+V1_KWARGS = {"internal_damping": 1e-3, "reaction_on_body": True}
 
 
 def register_envs() -> None:
@@ -40,4 +42,4 @@ def register_envs() -> None:
         if f"{name}-v1" not in registry:
             # the env ends its episodes itself after episode_seconds, whatever control_dt is
             register(id=f"{name}-v1", entry_point=ENTRY_POINT, vector_entry_point=VECTOR_ENTRY_POINT,
-                     kwargs=dict(actuation))
+                     kwargs={**actuation, **V1_KWARGS})
