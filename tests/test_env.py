@@ -1,4 +1,4 @@
-"""CiliaBot-v0 and its variants: API conformance, determinism, errors, reference policy."""
+"""CiliaBot-v0/-v1 and their variants: API conformance, determinism, errors, reference policy."""
 
 import subprocess
 import sys
@@ -12,7 +12,8 @@ import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
 from cilia_gym.simulate import simulate
 
-VARIANTS = ["CiliaBot-v0", "CiliaBotReduced-v0", "CiliaBotRate-v0", "CiliaBotShear-v0"]
+VARIANTS = [f"{name}-v{version}" for version in (0, 1)
+            for name in ("CiliaBot", "CiliaBotReduced", "CiliaBotRate", "CiliaBotShear")]
 
 
 @pytest.mark.parametrize("env_id", VARIANTS)
@@ -31,9 +32,10 @@ def test_variant_steps_and_checkers_pass(env_id):
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
         assert env.observation_space.contains(obs) and np.isfinite(reward)
     for key in ("reward_forward", "reward_ctrl", "distance_travelled", "actuation_work", "tip_contact",
-                "phase_lags_deg", "max_abs_V", "solver_steps"):
+                "phase_lags_deg", "max_abs_V", "max_local_stretch", "solver_steps"):
         assert key in info
-    assert env.spec.max_episode_steps == 400
+    # v0 kept its registry time limit; v1 ends its episodes itself (episode_seconds)
+    assert env.spec.max_episode_steps == (400 if env_id.endswith("-v0") else None)
     assert env.unwrapped.metadata["render_fps"] == 20
 
 
@@ -191,9 +193,9 @@ def test_a_new_process_loads_the_integrator_from_the_numba_cache():
     env.step(np.zeros(9, dtype=np.float32))
     script = (
         "import gymnasium as gym, numpy as np, cilia_gym\n"
-        "from cilia_gym.system import integrate_robot\n"
+        "from cilia_gym.envs.kernels import step_robot\n"
         "env = gym.make('CiliaBot-v0'); env.reset(seed=0); env.step(np.zeros(9, dtype=np.float32))\n"
-        "print(sum(integrate_robot.stats.cache_misses.values()), sum(integrate_robot.stats.cache_hits.values()))\n"
+        "print(sum(step_robot.stats.cache_misses.values()), sum(step_robot.stats.cache_hits.values()))\n"
     )
     output = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
     misses, hits = map(int, output.split())
@@ -219,3 +221,67 @@ def test_config_overrides_name_a_variant_of_the_robot():
     assert env.scene.config.robot.legs == 9  # the rest is still the thesis robot
     with pytest.raises(ValueError, match="springs.alphaa"):
         gym.make("CiliaBotRate-v0", config_overrides={"springs.alphaa": 50.0})
+
+
+def test_v1_ends_its_episode_after_episode_seconds_at_any_control_dt():
+    env = gym.make("CiliaBotRate-v1", control_dt=0.25, episode_seconds=1.0)
+    env.reset(seed=0)
+    ends = [env.step(np.zeros(9, dtype=np.float32))[3] for _ in range(4)]
+    assert ends == [False, False, False, True]
+    env = gym.make("CiliaBotRate-v1", control_dt=0.25, episode_seconds=1.0)
+    env.reset(seed=0)
+    for _ in range(4):
+        *_, truncated, info = env.step(np.zeros(9, dtype=np.float32))
+    assert info["termination_reason"] == "time limit" and info["time"] == pytest.approx(1.0)
+
+
+def test_an_overstretched_leg_ends_the_episode_without_reward():
+    env = gym.make("CiliaBot-v1", max_leg_stretch=1e-9)
+    env.reset(seed=0)
+    _, reward, terminated, truncated, info = env.step(np.ones(9, dtype=np.float32))
+    assert terminated and not truncated and reward == 0.0
+    assert info["max_local_stretch"] > 1e-9 and "stretched" in info["termination_reason"]
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"max_moment": float("nan")}, "max_moment: expected a finite"),
+    ({"max_moment": -5.0}, "max_moment: expected a value > 0"),
+    ({"work_samples": 0}, "work_samples: expected an int >= 2"),
+    ({"shear_nodes": 2.5}, "shear_nodes"),
+    ({"reset_noise_scale": float("nan")}, "reset_noise_scale"),
+    ({"control_dt": 0.0}, "control_dt"),
+    ({"episode_seconds": 0.01}, "episode_seconds"),
+    ({"rtol": 2.0}, "rtol"),
+    ({"max_leg_stretch": 0.0}, "max_leg_stretch"),
+    ({"internal_damping": -1.0}, "internal_damping"),
+    ({"reaction_on_body": "yes"}, "reaction_on_body"),
+    ({"penalty_mode": "elastic"}, "penalty.mode"),
+    ({"actuated_legs": [[0, 1]]}, "actuated_legs"),
+])
+def test_bad_kwargs_fail_at_construction_with_the_name_and_the_expectation(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make("CiliaBot-v1", **kwargs)
+
+
+def test_bad_reset_options_are_named():
+    env = gym.make("CiliaBot-v1")
+    for options, message in [({"state": {}}, "options\\['state'\\]"), ({"stat": 1}, "options: expected"),
+                             ({"state": np.zeros(366), "time": float("nan")}, "options\\['time'\\]")]:
+        with pytest.raises(ValueError, match=message):
+            env.reset(options=options)
+
+
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+def test_copies_keep_the_episode(how):
+    import copy
+    import pickle
+
+    env = gym.make("CiliaBot-v1").unwrapped
+    env.reset(seed=2)
+    env.step(np.full(9, 0.5))
+    clone = copy.deepcopy(env) if how == "deepcopy" else pickle.loads(pickle.dumps(env))
+    assert clone.get_state()["time"] == env.get_state()["time"] == pytest.approx(0.05)
+    action = np.linspace(-1, 1, 9)
+    np.testing.assert_array_equal(env.step(action)[0], clone.step(action)[0])
+    # the generator is copied too: the next reset draws the same noise
+    np.testing.assert_array_equal(env.reset()[0], clone.reset()[0])

@@ -122,6 +122,10 @@ class CiliaBotEnv(gym.Env, EzPickle):
         the step under changing actions (docs/numerics.md). The -v1 ids set 1e-3.
     reaction_on_body: the body takes the reaction of every base moment
         (``actuation.reaction_on_body``; None = the config's). The -v1 ids set True.
+    penalty_mode: "global" (the thesis: one inextensibility constraint per leg) or "local"
+        (one per element) (``penalty.mode``; None = the config's). Under random actions
+        the global penalty lets legs stretch locally beyond 5 % within seconds even at
+        5 N m (``python -m benchmarks.moment_envelope``); the -v1 ids set "local".
     render_mode: None, "rgb_array" or "human".
     config_overrides: dotted config keys applied to ``config``, e.g.
         ``{"springs.alpha": 50.0}`` (JSON-friendly, so training and evaluation files can
@@ -165,6 +169,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         velocity_error_time: float = 0.0,
         internal_damping: float | None = None,
         reaction_on_body: bool | None = None,
+        penalty_mode: str | None = None,
         render_mode: str | None = None,
         config_overrides: dict[str, Any] | None = None,
     ):
@@ -172,7 +177,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
             self, config, action_mode, actuated_legs, control_dt, episode_seconds, max_moment, max_shear,
             max_rate, shear_nodes, forward_reward_weight, ctrl_cost_weight, include_tips, include_contacts,
             reset_noise_scale, rtol, atol, max_body_penetration, max_leg_stretch, work_samples,
-            velocity_error_time, internal_damping, reaction_on_body, render_mode, config_overrides,
+            velocity_error_time, internal_damping, reaction_on_body, penalty_mode, render_mode, config_overrides,
         )
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode: expected one of {tuple(ACTION_MODES)}, got {action_mode!r}")
@@ -212,6 +217,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
             overrides["leg.internal_damping"] = float(internal_damping)
         if reaction_on_body is not None:
             overrides["actuation.reaction_on_body"] = bool(reaction_on_body)
+        if penalty_mode is not None:
+            overrides["penalty.mode"] = penalty_mode
         scene = build_scene(base.override(overrides))
         model = scene.model._replace(has_base_moment=action_mode == "moment", has_shear=action_mode == "shear",
                                      has_rate_control=action_mode == "rate")

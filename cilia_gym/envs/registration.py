@@ -30,8 +30,8 @@ ACTUATIONS = {
 # v0: the thesis dynamics and the defaults these ids had when models were trained on them
 V0_KWARGS = {"control_dt": CONTROL_DT, "episode_seconds": EPISODE_SECONDS, "max_moment": 50.0,
              "max_leg_stretch": math.inf}
-# v1: motors in the body, Kelvin-Voigt damping of the legs (the class defaults do the rest)
-V1_KWARGS = {"internal_damping": 1e-3, "reaction_on_body": True}
+# v1: motors in the body, Kelvin-Voigt damping, the local penalty (the class defaults do the rest)
+V1_KWARGS = {"internal_damping": 1e-3, "reaction_on_body": True, "penalty_mode": "local"}
 
 
 def register_envs() -> None:

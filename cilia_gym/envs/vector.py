@@ -20,6 +20,7 @@ import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from stable_baselines3.common.vec_env import VecEnv
 
 from ..radau import OK, STATUS_TEXT
 from ..solver import SolverStats, announce_compilation
@@ -158,3 +159,71 @@ class CiliaBotVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs):
         self.env.close()
+
+
+class CiliaBotVecEnv(VecEnv):
+    """:class:`CiliaBotVectorEnv` as a stable-baselines3 ``VecEnv`` (SB3 does not take a
+    Gymnasium vector env): same-step reset, ``terminal_observation`` and
+    ``TimeLimit.truncated`` in the info of a robot whose episode ended. Wrap it in SB3's
+    ``VecMonitor`` for episode statistics.
+
+    ``env_id`` is a registered CiliaBot id (its kwargs first, then ``env_kwargs``)."""
+
+    def __init__(self, env_id: str = "CiliaBot-v1", num_envs: int = 1, **env_kwargs):
+        from gymnasium.envs.registration import spec as env_spec
+
+        spec = env_spec(env_id)
+        if spec.vector_entry_point != "cilia_gym.envs.vector:CiliaBotVectorEnv":
+            raise ValueError(f"env_id: expected a CiliaBot id with a native vector env (e.g. 'CiliaBot-v1'), got {env_id!r}")
+        self.env_id = env_id
+        self.vector = CiliaBotVectorEnv(num_envs, **{**spec.kwargs, **env_kwargs})
+        super().__init__(num_envs, self.vector.single_observation_space, self.vector.single_action_space)
+        self._actions: np.ndarray | None = None
+
+    def reset(self):
+        seeds = self._seeds if any(s is not None for s in self._seeds) else None
+        observation, infos = self.vector.reset(seed=seeds)
+        self.reset_infos = _per_robot(infos, self.num_envs)
+        self._reset_seeds()
+        self._reset_options()
+        return observation
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self):
+        observation, rewards, terminated, truncated, infos = self.vector.step(self._actions)
+        per_robot = _per_robot(infos, self.num_envs)
+        dones = terminated | truncated
+        for i in range(self.num_envs):
+            per_robot[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+            if dones[i]:
+                per_robot[i]["terminal_observation"] = infos["final_obs"][i]
+        return observation, rewards.astype(np.float32), dones, per_robot
+
+    def close(self) -> None:
+        self.vector.close()
+
+    def get_attr(self, attr_name: str, indices=None) -> list:
+        return [getattr(self.vector.env, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value, indices=None) -> None:
+        raise AttributeError(f"set_attr({attr_name!r}): the robots of a CiliaBotVecEnv share one configuration; "
+                             "build a new CiliaBotVecEnv instead")
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list:
+        if method_name == "get_state":
+            return [self.vector.get_state(i) for i in self._get_indices(indices)]
+        raise AttributeError(f"env_method({method_name!r}): only 'get_state' is supported by CiliaBotVecEnv")
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self):
+        return [None for _ in range(self.num_envs)]
+
+
+def _per_robot(infos: dict, count: int) -> list[dict]:
+    """Gymnasium's batched info (arrays with ``_key`` masks) as one dict per robot."""
+    keys = [k for k in infos if not k.startswith("_") and k not in ("final_obs", "final_info")]
+    return [{k: infos[k][i] for k in keys if infos.get(f"_{k}", np.ones(count, dtype=bool))[i]} for i in range(count)]
