@@ -1,11 +1,13 @@
-"""Env steps per second per variant and policy: one process, and two worker processes.
+"""Env steps per second: single envs (with the solver / Python split), the native vector env
+at K robots, and SB3's SubprocVecEnv with 2 workers as the baseline of a 2-core machine.
 
-    python -m benchmarks.env_throughput [--steps 100] [--repeats 3]
+    python -m benchmarks.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64]
 
-Median over repeats of (steps / wall time) for episodes started with reset(seed=0);
-the first call (numba cache load) happens before timing. "2 processes" runs
-``gym.make_vec(..., num_envs=2, vectorization_mode="async")`` and counts the steps of both
-workers (the machine has 2 cores).
+Random actions (uniform in [-1, 1], seeded) at the full scale of the registered default;
+medians over ``--repeats`` runs, each started with reset(seed=0) after a warm-up step (the
+numba cache load is not timed). "solver" is the time inside the step kernel
+(:func:`cilia_gym.envs.kernels.step_robot`), "Python" the rest of ``env.step``. Episode ends
+are reset and counted. Result: ``benchmarks/results/env_throughput.md``.
 """
 
 from __future__ import annotations
@@ -15,69 +17,139 @@ import statistics
 import time
 
 import gymnasium as gym
+import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
-from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
+from cilia_gym.envs import kernels
+from cilia_gym.policies import ThesisPolicy
 
-from .common import announce_machine, write_report
+from .common import announce_machine, log, markdown_table, write_report
 
-FAST = {"velocity_error_time": 1.0}  # the env's speed-for-accuracy option (see CiliaBotEnv)
-MOMENT_10 = {"max_moment": 10.0}  # the moment agent configs' action scale
-CASES = [("CiliaBotRate-v0", "thesis", {}), ("CiliaBotRate-v0", "random", {}), ("CiliaBot-v0", "zero", {}),
-         ("CiliaBot-v0", "random", {}), ("CiliaBot-v0", "random", FAST), ("CiliaBot-v0", "random", MOMENT_10),
-         ("CiliaBot-v0", "random", {**MOMENT_10, **FAST}), ("CiliaBotReduced-v0", "random", {}),
-         ("CiliaBotShear-v0", "random", {}), ("CiliaBotShear-v0", "random", FAST)]
-
-
-def make_policy(name: str, env):
-    return {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": lambda e: RandomPolicy(e, seed=0)}[name](env)
+SINGLE = [("CiliaBot-v1", "random", {}), ("CiliaBotReduced-v1", "random", {}), ("CiliaBotRate-v1", "random", {}),
+          ("CiliaBotRate-v1", "thesis", {}), ("CiliaBotShear-v1", "random", {}),
+          ("CiliaBot-v1", "random", {"rtol": 0.1, "atol": 0.1, "velocity_error_time": 1.0})]
+VECTOR_IDS = ["CiliaBot-v1", "CiliaBotRate-v1", "CiliaBotShear-v1"]
 
 
-def throughput(env_id: str, policy_name: str, steps: int, env_kwargs: dict) -> float:
-    env = gym.make(env_id, **env_kwargs)
-    policy = make_policy(policy_name, env)
+class KernelTimer:
+    """Wraps the step kernel the env calls and adds up its wall time."""
+
+    def __init__(self):
+        self.seconds = 0.0
+        self.original = kernels.step_robot
+
+    def __enter__(self):
+        import cilia_gym.envs.ciliabot as module
+
+        def timed(*args):
+            start = time.perf_counter()
+            outcome = self.original(*args)
+            self.seconds += time.perf_counter() - start
+            return outcome
+
+        module.step_robot = timed
+        return self
+
+    def __exit__(self, *exc):
+        import cilia_gym.envs.ciliabot as module
+
+        module.step_robot = self.original
+
+
+def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
+    env = gym.make(env_id, **kwargs)
+    rng = np.random.default_rng(0)
+    policy = ThesisPolicy(env) if policy_name == "thesis" else None
+
+    def act(obs):
+        return policy.predict(obs)[0] if policy else rng.uniform(-1.0, 1.0, env.action_space.shape)
+
     obs, _ = env.reset(seed=0)
-    start = time.perf_counter()
-    for _ in range(steps):
-        action, _ = policy.predict(obs)
-        obs, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            obs, _ = env.reset()
-    return steps / (time.perf_counter() - start)
+    env.step(act(obs))
+    obs, _ = env.reset(seed=0)
+    integrator_steps, ends = 0, 0
+    with KernelTimer() as timer:
+        start = time.perf_counter()
+        for _ in range(steps):
+            obs, _, terminated, truncated, info = env.step(act(obs))
+            if terminated or truncated:
+                integrator_steps += info["solver_steps"]
+                ends += 1
+                obs, _ = env.reset()
+        wall = time.perf_counter() - start
+    integrator_steps += info["solver_steps"]
+    return {"steps_per_s": steps / wall, "integrator_steps": integrator_steps / steps,
+            "solver_us": 1e6 * timer.seconds / steps, "python_us": 1e6 * (wall - timer.seconds) / steps, "ends": ends}
 
 
-def throughput_two_processes(env_id: str, policy_name: str, steps: int, env_kwargs: dict) -> float:
-    """Total env steps per second of an async vector env with 2 worker processes."""
-    vec = gym.make_vec(f"cilia_gym:{env_id}", num_envs=2, vectorization_mode="async", **env_kwargs)
-    policy = make_policy(policy_name, gym.make(env_id))
-    obs, _ = vec.reset(seed=0)
-    vec.step(policy.predict(obs)[0])  # workers load the numba cache
+def vector_run(env_id: str, count: int, steps: int) -> float:
+    vec = gym.make_vec(env_id, num_envs=count, vectorization_mode="vector_entry_point")
+    rng = np.random.default_rng(0)
+    vec.reset(seed=0)
+    vec.step(rng.uniform(-1.0, 1.0, vec.action_space.shape))
+    rounds = max(2, steps // count)
     start = time.perf_counter()
-    for _ in range(steps):
-        action, _ = policy.predict(obs)
-        obs, *_ = vec.step(action)  # autoreset handles episode ends
-    rate = 2 * steps / (time.perf_counter() - start)
+    for _ in range(rounds):
+        vec.step(rng.uniform(-1.0, 1.0, vec.action_space.shape))
+    return rounds * count / (time.perf_counter() - start)
+
+
+def subproc_run(env_id: str, steps: int) -> float:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    vec = make_vec_env(f"cilia_gym:{env_id}", n_envs=2, seed=0, vec_env_cls=SubprocVecEnv)
+    rng = np.random.default_rng(0)
+    vec.reset()
+    vec.step(rng.uniform(-1.0, 1.0, (2, *vec.action_space.shape)))
+    rounds = max(2, steps // 2)
+    start = time.perf_counter()
+    for _ in range(rounds):
+        vec.step(rng.uniform(-1.0, 1.0, (2, *vec.action_space.shape)))
+    rate = 2 * rounds / (time.perf_counter() - start)
     vec.close()
     return rate
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--steps", type=int, default=100)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--counts", default="1,4,16,64", help="robots per native vector env")
     args = parser.parse_args()
+    if args.repeats < 3:
+        parser.error("--repeats: at least 3 runs are needed for a median")
     info = announce_machine()
-    throughput("CiliaBot-v0", "zero", 1, {})  # load the numba cache
-    lines = ["| env | kwargs | policy | env steps/s, 1 process (median) | real-time factor | env steps/s, 2 processes |",
-             "|---|---|---|---|---|---|"]
-    print("\n".join(lines))
-    for env_id, policy, kwargs in CASES:
-        rate = statistics.median(throughput(env_id, policy, args.steps, kwargs) for _ in range(args.repeats))
-        rate2 = statistics.median(throughput_two_processes(env_id, policy, args.steps, kwargs)
-                                  for _ in range(args.repeats))
-        lines.append(f"| {env_id} | {kwargs or ''} | {policy} | {rate:.1f} | {rate * 0.05:.1f} | {rate2:.1f} |")
-        print(lines[-1], flush=True)
-    write_report("env_throughput", "Env throughput", info, lines)
+    single_rows = []
+    for env_id, policy, kwargs in SINGLE:
+        runs = [single_run(env_id, policy, kwargs, args.steps) for _ in range(args.repeats)]
+        row = {"env": env_id, "policy": policy, "kwargs": str(kwargs) if kwargs else "",
+               **{key: statistics.median(r[key] for r in runs) for key in runs[0]}}
+        log(str(row))
+        single_rows.append(row)
+    vector_rows = []
+    counts = [int(c) for c in args.counts.split(",")]
+    for env_id in VECTOR_IDS:
+        row = {"env": env_id, "single": next(r["steps_per_s"] for r in single_rows
+                                             if r["env"] == env_id and r["policy"] == "random" and not r["kwargs"])}
+        for count in counts:
+            row[f"K{count}"] = statistics.median(vector_run(env_id, count, args.steps) for _ in range(args.repeats))
+        row["subproc"] = statistics.median(subproc_run(env_id, args.steps) for _ in range(args.repeats))
+        row["best_ratio"] = max(row[f"K{c}"] for c in counts) / row["single"]
+        log(str(row))
+        vector_rows.append(row)
+    lines = ["## Single env", "", f"{args.steps} env steps per run, control_dt 0.05 s, medians of {args.repeats} runs.", ""]
+    lines += markdown_table(single_rows, [("env", "env"), ("policy", "actions"), ("kwargs", "kwargs"),
+                                          ("steps_per_s", "env steps/s"), ("integrator_steps", "integrator steps / env step"),
+                                          ("solver_us", "solver [us / env step]"), ("python_us", "Python [us / env step]"),
+                                          ("ends", "episode ends")])
+    lines += ["", "## Batched", "", "Random actions; env steps/s summed over the robots. `single` is the single env "
+              "above; `SubprocVecEnv` is SB3's with 2 worker processes of the single env.", ""]
+    lines += markdown_table(vector_rows, [("env", "env"), ("single", "single env")]
+                            + [(f"K{c}", f"native, K = {c}") for c in counts]
+                            + [("subproc", "SubprocVecEnv, 2 workers"), ("best_ratio", "best native / single")])
+    path = write_report("env_throughput", "Env throughput (CiliaBot-v1)", info, lines)
+    log(f"wrote {path}")
 
 
 if __name__ == "__main__":

@@ -105,7 +105,9 @@ class CiliaBotEnv(gym.Env, EzPickle):
     control_dt: control period [s] (default 0.05).
     episode_seconds: episode length [s] (default 20).
     max_moment, max_shear, max_rate: action scales (N m, N/m, rad/s). The default
-        max_moment lies inside the measured valid envelope (docs/env.md).
+        max_moment, 40 N m, covers the thesis P-law's moments up to their 99th percentile
+        (``python -m benchmarks.thesis_moments``) and lies inside the valid envelope of
+        random actions with the local penalty (``python -m benchmarks.moment_envelope``).
     shear_nodes: shear values per actuated leg in "shear" mode (>= 2).
     forward_reward_weight, ctrl_cost_weight: reward weights.
     include_tips, include_contacts: extra observation entries.
@@ -133,8 +135,9 @@ class CiliaBotEnv(gym.Env, EzPickle):
 
     ## Version History
     * v1: base moments react on the body (``reaction_on_body=True``); Kelvin-Voigt
-      damping of the legs (``internal_damping=1e-3`` s); ``max_moment`` 10 N m (inside the
-      valid envelope; 50 N m left it within a few steps); an overstretched leg ends the
+      damping of the legs (``internal_damping=1e-3`` s); the local penalty
+      (``penalty_mode="local"``); ``max_moment`` 40 N m (inside the valid envelope; with
+      the thesis' global penalty the envelope ends at 2 N m); an overstretched leg ends the
       episode (``max_leg_stretch=0.25``) with reward 0; the episode length is the env's
       own ``episode_seconds`` (no ``max_episode_steps`` in the registry); kwargs are
       checked at construction; ``deepcopy``/``pickle`` keep the episode; a native vector
@@ -152,7 +155,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         actuated_legs: int | list[int] | None = None,
         control_dt: float = 0.05,
         episode_seconds: float = 20.0,
-        max_moment: float = 10.0,
+        max_moment: float = 40.0,
         max_shear: float = 500.0,
         max_rate: float = 1.0,
         shear_nodes: int = 3,
