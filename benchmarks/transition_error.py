@@ -1,7 +1,7 @@
 """Accuracy of one env step under random actions (issue 4, reference case c).
 
     python -m benchmarks.transition_error [--action-mode rate|moment|shear] [--seconds 2] [--reference-rtol 1e-6]
-        [--max-moment 50] [--settings 1e-2:1,1e-2:0,...]
+        [--max-moment 50] [--settings 1e-2:1,1e-2:0,1e-2:0:2,...] [--v1] [--set key=value ...]
 
 The thesis robot driven by seeded random piecewise-constant actions (uniform in [-1, 1],
 held over 0.05 s: base moments |M0| <= ``--max-moment`` (default the env's 50 N m) in
@@ -16,8 +16,10 @@ tight-tolerance trajectory y_ref(t_k), k = 0..K (stored under benchmarks/referen
 10x looser check run), and the error of a setting is, per control step, the distance
 between one env step started from y_ref(t_k) and y_ref(t_k+1): body position (m), basal
 angles (rad), leg tips (m). The table gives the median and the maximum over the K steps,
-and wall time per env step. ``velocity_error_time`` is the env option that scales the
-integrator's velocity error estimate (see CiliaBotEnv).
+and wall time per env step. A setting is ``rtol:velocity_error_time[:fixed_substeps]``
+(rtol = atol; the last two are the env's speed-for-accuracy options, see CiliaBotEnv).
+``--v1`` integrates the dynamics of the -v1 ids (reaction on the body, Kelvin-Voigt damping,
+local penalty; ``cilia_gym.envs.registration.V1_KWARGS``) instead of the thesis'.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import numpy as np
 
 from cilia_gym import load_config
 from cilia_gym.envs.ciliabot import CiliaBotEnv
+from cilia_gym.envs.registration import V1_KWARGS
 from cilia_gym.scene import basal_angles, tip_positions
 
 from .common import announce_machine, write_report
@@ -42,10 +45,12 @@ SEED = 0
 
 
 def make_env(action_mode: str, rtol: float, atol: float, velocity_error_time: float,
-             contact_tolerance: float = 1e-5, max_moment: float = 50.0, overrides: dict | None = None) -> CiliaBotEnv:
+             contact_tolerance: float = 1e-5, max_moment: float = 50.0, overrides: dict | None = None,
+             fixed_substeps: int = 0, env_kwargs: dict | None = None) -> CiliaBotEnv:
     config = load_config("thesis", {"solver.contact_tolerance": contact_tolerance, **(overrides or {})})
     return CiliaBotEnv(config, action_mode=action_mode, rtol=rtol, atol=atol, velocity_error_time=velocity_error_time,
-                       episode_seconds=1e6, reset_noise_scale=0.0, max_moment=max_moment)
+                       episode_seconds=1e6, reset_noise_scale=0.0, max_moment=max_moment,
+                       fixed_substeps=fixed_substeps, max_leg_stretch=float("inf"), **(env_kwargs or {}))
 
 
 def actions(env: CiliaBotEnv, steps: int) -> np.ndarray:
@@ -67,22 +72,27 @@ def trajectory(env: CiliaBotEnv, steps: int) -> tuple[np.ndarray, str]:
 
 def overrides_suffix(overrides: dict) -> str:
     """File-name part naming the config overrides (e.g. ``_leg.internal_damping0.001``)."""
-    return "".join(f"_{key}{value:g}" for key, value in sorted(overrides.items()))
+    return "".join(f"_{key}{value:g}" if isinstance(value, float) else f"_{key}{value}"
+                   for key, value in sorted(overrides.items()))
 
 
-def reference(action_mode: str, seconds: float, rtol: float, max_moment: float, overrides: dict) -> dict:
+def reference(action_mode: str, seconds: float, rtol: float, max_moment: float, overrides: dict,
+              env_kwargs: dict | None = None) -> dict:
     scale = f"_M{max_moment:g}" if action_mode == "moment" else ""
-    path = HERE / f"random_{action_mode}{scale}{overrides_suffix(overrides)}_T{seconds:g}_rtol{rtol:g}.npz"
+    version = "_v1" if env_kwargs else ""
+    path = HERE / f"random_{action_mode}{scale}{overrides_suffix(overrides)}{version}_T{seconds:g}_rtol{rtol:g}.npz"
     if path.exists():
         data = np.load(path)
         return {"states": data["states"], "meta": json.loads(str(data["meta"]))}
     steps = int(round(seconds / 0.05))
-    env = make_env(action_mode, rtol, rtol * 1e-3, 0.0, contact_tolerance=1e-8, max_moment=max_moment, overrides=overrides)
+    env = make_env(action_mode, rtol, rtol * 1e-3, 0.0, contact_tolerance=1e-8, max_moment=max_moment, overrides=overrides,
+                   env_kwargs=env_kwargs)
     start = time.perf_counter()
     (states, ended), wall, solver_steps = trajectory(env, steps), time.perf_counter() - start, env.solver_stats.steps
     check = transition_errors(make_env(action_mode, 10 * rtol, 1e-2 * rtol, 0.0, contact_tolerance=1e-8,
-                                       max_moment=max_moment, overrides=overrides), states)
-    meta = {"action_mode": action_mode, "max_moment": max_moment, "overrides": overrides, "seconds": seconds,
+                                       max_moment=max_moment, overrides=overrides, env_kwargs=env_kwargs), states)
+    meta = {"action_mode": action_mode, "max_moment": max_moment, "overrides": overrides,
+            "env_kwargs": env_kwargs or {}, "seconds": seconds,
             "rtol": rtol, "atol": rtol * 1e-3,
             "contact_tolerance": 1e-8, "wall_s": wall, "steps": solver_steps, "ended_early": ended,
             "check_rtol": 10 * rtol,
@@ -122,20 +132,22 @@ def main() -> None:
     parser.add_argument("--action-mode", choices=("moment", "rate", "shear"), default="rate")
     parser.add_argument("--max-moment", type=float, default=50.0, help="moment mode: action scale [N m]")
     parser.add_argument("--settings", default=",".join(f"{r:g}:{v:g}" for r, v in SETTINGS),
-                        help="'rtol:velocity_error_time,...' to compare (rtol = atol)")
+                        help="'rtol:velocity_error_time[:fixed_substeps],...' to compare (rtol = atol)")
+    parser.add_argument("--v1", action="store_true", help="the dynamics of the -v1 env ids")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="config override for the reference and every setting, e.g. leg.internal_damping=1e-3")
     args = parser.parse_args()
     overrides = {key: float(value) for key, value in (item.split("=", 1) for item in args.overrides)}
+    env_kwargs = dict(V1_KWARGS) if args.v1 else {}
     info = announce_machine()
-    ref = reference(args.action_mode, args.seconds, args.reference_rtol, args.max_moment, overrides)
+    ref = reference(args.action_mode, args.seconds, args.reference_rtol, args.max_moment, overrides, env_kwargs)
     states = ref["states"]
     scene = make_env(args.action_mode, 1e-2, 1e-2, 1.0).scene
     body = np.array([scene.legs_state(state)[2][:2] for state in states])
     motion = np.median(np.linalg.norm(np.diff(body, axis=0), axis=1))
     peak_velocity = np.max(np.abs(states[:, scene.n_positions:]))
     scale = (f" with |M0| <= {args.max_moment:g} N m" if args.action_mode == "moment" else "") + "".join(
-        f", {key} = {value:g}" for key, value in overrides.items())
+        f", {key} = {value:g}" for key, value in overrides.items()) + (f", -v1 dynamics {env_kwargs}" if env_kwargs else "")
     lines = [
         f"Action mode {args.action_mode!r}{scale}. Reference: rtol {ref['meta']['rtol']:g}, {ref['meta']['steps']} integrator steps, "
         f"{len(states) - 1} control steps{' (episode ended: ' + ref['meta']['ended_early'] + ')' if ref['meta']['ended_early'] else ''}, "
@@ -144,22 +156,27 @@ def main() -> None:
         f"{motion:.2e} m. Largest velocity entry of the reference states (a base-slope rate X'(0), Y'(0) "
         f"in 1/s): {peak_velocity:.1e}.",
         "",
-        "| rtol = atol | velocity_error_time [s] | ms per env step | body error median / max [m] "
+        "| rtol = atol | velocity_error_time [s] | fixed_substeps | ms per env step | body error median / max [m] "
         "| basal angle error median / max [rad] | tip error median / max [m] |",
-        "|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|",
     ]
     print("\n".join(lines), flush=True)
-    for rtol, velocity_error_time in [tuple(float(x) for x in item.split(":")) for item in args.settings.split(",")]:
+    for item in args.settings.split(","):
+        fields = [float(x) for x in item.split(":")]
+        rtol, velocity_error_time = fields[:2]
+        substeps = int(fields[2]) if len(fields) > 2 else 0
         errors = transition_errors(make_env(args.action_mode, rtol, rtol, velocity_error_time,
-                                            max_moment=args.max_moment, overrides=overrides), states)
+                                            max_moment=args.max_moment, overrides=overrides,
+                                            fixed_substeps=substeps, env_kwargs=env_kwargs), states)
         lines.append(
-            f"| {rtol:g} | {velocity_error_time:g} | {1e3 * errors['wall_per_step']:.1f} "
+            f"| {rtol:g} | {velocity_error_time:g} | {substeps} | {1e3 * errors['wall_per_step']:.1f} "
             f"| {np.median(errors['body']):.1e} / {errors['body'].max():.1e} "
             f"| {np.median(errors['basal']):.1e} / {errors['basal'].max():.1e} "
             f"| {np.median(errors['tip']):.1e} / {errors['tip'].max():.1e} |"
         )
         print(lines[-1], flush=True)
-    suffix = (f"_M{args.max_moment:g}" if args.action_mode == "moment" else "") + overrides_suffix(overrides)
+    suffix = ((f"_M{args.max_moment:g}" if args.action_mode == "moment" else "") + overrides_suffix(overrides)
+              + ("_v1" if env_kwargs else ""))
     write_report(f"transition_error_{args.action_mode}{suffix}",
                  f"One-step (transition) error under random actions, {args.action_mode} mode", info, lines)
 

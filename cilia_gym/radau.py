@@ -65,6 +65,8 @@ DENSE = np.array(
     ]
 )
 NEWTON_MAXITER = 10  # Hairer uses 7; the P-law nonlinearity converges slowly but surely
+# fixed steps cannot shrink when Newton contracts slowly, so they iterate as long as it contracts
+FIXED_STEP_MAXITER = 20
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 FIRST_STEP_REJECTION_FACTOR = 0.1
@@ -205,6 +207,9 @@ class RadauOptions(NamedTuple):
     # second-order systems y = [q, v]: scale the velocity half of the error estimate by
     # min(1, h / velocity_error_time) (0 = off); a speed-for-accuracy option
     velocity_error_time: float
+    # > 0: that many equal steps per integrate() call, no error control (fixed_steps); a
+    # speed-for-accuracy option. 0: adaptive steps (the accurate default)
+    fixed_substeps: int
 
 
 class RadauStats(NamedTuple):
@@ -257,10 +262,15 @@ def transform(matrix, stages):
 
 
 @njit(cache=True)
-def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_real, factor_complex):
+def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_real, factor_complex, max_iterations,
+                      predict_failure):
     """Simplified Newton iteration of the 3-stage collocation system (Hairer-Wanner IV.8),
     in the transformed variables W = T^-1 Z; the Newton matrix is refreshed at each iterate
-    at the current end-of-step state y + Z_3."""
+    at the current end-of-step state y + Z_3.
+
+    Gives up when the iteration diverges, after ``max_iterations``, or (with
+    ``predict_failure``, Hairer-Wanner's rule for an adaptive driver, which then shrinks the
+    step) as soon as its contraction predicts no convergence within ``max_iterations``."""
     n = y.shape[0]
     c_real = MU_REAL / h
     c_complex = MU_COMPLEX / h
@@ -272,7 +282,7 @@ def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_rea
     rate = -1.0
     converged = False
     iterations = 0
-    for k in range(NEWTON_MAXITER):
+    for k in range(max_iterations):
         iterations = k + 1
         finite = True
         for i in range(3):
@@ -295,7 +305,7 @@ def solve_collocation(model, inputs, mode, y, h, z0, scale, tol, jac, factor_rea
         dw_norm = rms_norm((dw / scale).ravel())
         if dw_norm_old >= 0.0:
             rate = dw_norm / dw_norm_old
-        if rate >= 0.0 and (rate >= 1.0 or rate ** (NEWTON_MAXITER - k) / (1.0 - rate) * dw_norm > tol):
+        if rate >= 1.0 or (predict_failure and rate >= 0.0 and rate ** (max_iterations - k) / (1.0 - rate) * dw_norm > tol):
             break
         w += dw
         z = transform(T, w)
@@ -409,6 +419,94 @@ def first_event(model, y, y_new, q, mode, event_tolerance, fractions):
     return first
 
 
+class FixedStepResult(NamedTuple):
+    finished: bool  # False: a substep's Newton iteration failed; (t, y) is where
+    t: float
+    y: np.ndarray
+    filled: int
+    stats: RadauStats
+
+
+@njit(cache=True)
+def fixed_steps(model, inputs, t, y, t_end, t_out, options, out):
+    """``options.fixed_substeps`` equal Radau IIA steps from t to t_end, without error
+    control or event location: the contact set is taken from the state at the start of each
+    substep, the Jacobian is re-evaluated only when that set changes (or Newton fails), and
+    every substep reuses one factorization. A speed-for-accuracy mode (fixed-step implicit
+    integration, as DisMech-RL does); its error is measured, not controlled
+    (``python -m benchmarks.transition_error``). Stops early (``finished`` False) when a
+    substep's Newton iteration fails (:func:`integrate` then goes on adaptively)."""
+    filled = 0
+    while filled < t_out.shape[0] and t_out[filled] <= t:
+        out[filled] = y
+        filled += 1
+    substeps = options.fixed_substeps
+    h = (t_end - t) / substeps
+    newton_tol = max(10.0 * EPS / options.rtol, min(0.03, options.rtol**0.5))
+    steps = rhs_evals = jac_evals = factorizations = linear_solves = newton_iterations = newton_failures = 0
+    switches = 0
+    mode = system_modes(model, y)
+    jac = system_jacobian(model, inputs, y, mode)
+    factor_real = system_factor(model, jac, MU_REAL / h)
+    factor_complex = system_factor(model, jac, MU_COMPLEX / h)
+    jac_evals += 1
+    factorizations += 2
+    z0 = np.zeros((3, y.shape[0]))
+    t_start = t
+    for k in range(substeps):
+        t_new = t_end if k == substeps - 1 else t_start + (k + 1) * h
+        new_mode = system_modes(model, y)
+        changed = False
+        for c in range(mode.shape[0]):
+            if new_mode[c] != mode[c]:
+                changed = True
+                switches += 1
+        fresh = k == 0
+        if changed:
+            mode = new_mode
+        scale = options.atol + np.abs(y) * options.rtol
+        for attempt in range(2):
+            if changed or attempt == 1:
+                jac = system_jacobian(model, inputs, y, mode)
+                factor_real = system_factor(model, jac, MU_REAL / h)
+                factor_complex = system_factor(model, jac, MU_COMPLEX / h)
+                jac_evals += 1
+                factorizations += 2
+                fresh = True
+                if changed:
+                    z0[:, :] = 0.0
+            solution = solve_collocation(model, inputs, mode, y, h, z0, scale, newton_tol, jac, factor_real,
+                                         factor_complex, FIXED_STEP_MAXITER, False)
+            rhs_evals += 3 * solution.iterations
+            linear_solves += 2 * solution.iterations
+            newton_iterations += solution.iterations
+            if solution.converged:
+                break
+            newton_failures += 1
+            if fresh:
+                break  # a fresh Jacobian did not help either
+        if not solution.converged:
+            break
+        factor_real = solution.factor_real
+        factor_complex = solution.factor_complex
+        y_new = y + solution.z[2]
+        if not np.all(np.isfinite(y_new)):
+            break
+        q = dense_coefficients(solution.z)
+        while filled < t_out.shape[0] and t_out[filled] <= t_new:
+            out[filled] = dense_state(y, q, (t_out[filled] - t) / h)
+            filled += 1
+        # the next substep starts from the collocation polynomial extrapolated
+        for i in range(3):
+            z0[i] = dense_state(y, q, 1.0 + NODES[i]) - y_new
+        t = t_new
+        y = y_new
+        steps += 1
+    stats = RadauStats(steps, 0, newton_failures, 0, rhs_evals, jac_evals, factorizations, linear_solves,
+                       newton_iterations, newton_failures, switches)
+    return FixedStepResult(t >= t_end, t, y, filled, stats)
+
+
 @njit(cache=True, nogil=True)
 def integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress):
     """Integrate y' = rhs(y) from t to t_end with the inputs held constant.
@@ -421,10 +519,34 @@ def integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress):
     tentative step ends with a gap beyond ``options.event_tolerance`` on the other side,
     the switching time is located on the step's dense output, the step is redone up to
     that time and the mode switched there, with a fresh Jacobian and no step history.
+
+    With ``options.fixed_substeps`` > 0 the interval is covered by :func:`fixed_steps`
+    instead, and adaptively from where a fixed step fails.
     """
+    out = np.empty((t_out.shape[0], y.shape[0]))
+    if options.fixed_substeps > 0:
+        fixed = fixed_steps(model, inputs, t, y, t_end, t_out, options, out)
+        if fixed.finished:
+            return RadauResult(OK, t_end, fixed.y, (t_end - t) / options.fixed_substeps, out, fixed.filled, fixed.stats)
+        rest = adaptive(model, inputs, fixed.t, fixed.y, t_end, t_out, options, 0.0, progress, out, fixed.filled)
+        return RadauResult(rest.status, rest.t, rest.y, rest.h_abs, rest.outputs, rest.filled,
+                           add_stats(fixed.stats, rest.stats))
+    return adaptive(model, inputs, t, y, t_end, t_out, options, h_abs, progress, out, 0)
+
+
+@njit(cache=True)
+def add_stats(a, b):
+    return RadauStats(a.steps + b.steps, a.rejected_error + b.rejected_error, a.rejected_newton + b.rejected_newton,
+                      a.rejected_event + b.rejected_event, a.rhs_evals + b.rhs_evals, a.jac_evals + b.jac_evals,
+                      a.factorizations + b.factorizations, a.linear_solves + b.linear_solves,
+                      a.newton_iterations + b.newton_iterations, a.newton_failures + b.newton_failures,
+                      a.event_switches + b.event_switches)
+
+
+@njit(cache=True)
+def adaptive(model, inputs, t, y, t_end, t_out, options, h_abs, progress, out, filled):
+    """The adaptive stepping of :func:`integrate`, filling ``out`` from row ``filled`` on."""
     n = y.shape[0]
-    out = np.empty((t_out.shape[0], n))
-    filled = 0
     while filled < t_out.shape[0] and t_out[filled] <= t:
         out[filled] = y
         filled += 1
@@ -511,7 +633,7 @@ def integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress):
                         status = SINGULAR
                         break
                 solution = solve_collocation(
-                    model, inputs, mode, y, h, z0, scale, newton_tol, jac, factor_real, factor_complex
+                    model, inputs, mode, y, h, z0, scale, newton_tol, jac, factor_real, factor_complex, NEWTON_MAXITER, True
                 )
                 factor_real = solution.factor_real
                 factor_complex = solution.factor_complex

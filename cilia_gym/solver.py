@@ -156,7 +156,7 @@ class RadauSolver:
         progress = np.array([self.t])
         options = RadauOptions(float(self.rtol), float(self.atol), float(self.max_step),
                                int(self.max_steps - self.stats.steps), float(self.event_tolerance),
-                               float(self.velocity_error_time))
+                               float(self.velocity_error_time), 0)
         args = (self.model, inputs, float(self.t), self.y, float(t_end), t_out, options, float(self.h_abs), progress)
         announce_compilation(integrate_robot)
         start = time.perf_counter()

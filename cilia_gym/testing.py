@@ -88,8 +88,8 @@ register_system(TextbookProblem, rhs=textbook_rhs, jacobian=textbook_jacobian, f
 
 
 def integrate_textbook(problem: TextbookProblem, y0, t_end: float, t_out=(), rtol=1e-6, atol=1e-9,
-                       max_step=np.inf, max_steps=1_000_000):
+                       max_step=np.inf, max_steps=1_000_000, fixed_substeps=0):
     """Run :func:`cilia_gym.radau.integrate` on a textbook problem from t = 0."""
-    options = RadauOptions(float(rtol), float(atol), float(max_step), int(max_steps), 0.0, 0.0)
+    options = RadauOptions(float(rtol), float(atol), float(max_step), int(max_steps), 0.0, 0.0, int(fixed_substeps))
     return integrate(problem, np.zeros(0), 0.0, np.asarray(y0, dtype=float), float(t_end),
                      np.asarray(t_out, dtype=float), options, 0.0, np.zeros(1))

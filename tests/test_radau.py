@@ -44,6 +44,35 @@ def test_order_five_at_the_step_ends():
     assert np.all((orders > 4.6) & (orders < 5.6)), orders
 
 
+def test_fixed_substeps_take_equal_steps_of_order_five_with_dense_output():
+    """fixed_substeps: exactly that many steps, one Jacobian and factorization pair for
+    the interval, the global error falling as h^5, outputs on the collocation polynomials."""
+    problem = TextbookProblem(DAMPED_OSCILLATOR, 0.1, 1.0)
+    t_out = np.linspace(0.0, 2.0, 9)
+    errors = []
+    for count in (8, 16, 32):
+        result = integrate_textbook(problem, [1.0, 0.0], 2.0, t_out, rtol=1e-6, atol=1e-9, fixed_substeps=count)
+        assert result.status == OK and result.stats.steps == count and result.filled == t_out.size
+        assert result.stats.jac_evals == 1 and result.stats.factorizations == 2
+        assert result.h_abs == pytest.approx(2.0 / count)
+        errors.append(np.max(np.abs(result.y - oscillator_exact(np.array(2.0), 0.1, 1.0))))
+        dense_error = np.max(np.abs(result.outputs - oscillator_exact(t_out, 0.1, 1.0)))
+        assert dense_error < 50 * errors[-1] + 1e-12
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all((orders > 4.6) & (orders < 5.6)), orders
+
+
+def test_a_fixed_step_that_newton_cannot_take_is_redone_adaptively():
+    """Van der Pol at mu = 1e3 over one relaxation: a single fixed step diverges, the
+    interval is finished adaptively and the answer matches the adaptive run."""
+    problem = TextbookProblem(VAN_DER_POL, 1e3, 0.0)
+    adaptive = integrate_textbook(problem, [2.0, 0.0], 1500.0, rtol=1e-6, atol=1e-9)
+    fallback = integrate_textbook(problem, [2.0, 0.0], 1500.0, rtol=1e-6, atol=1e-9, fixed_substeps=1)
+    assert fallback.status == OK and fallback.stats.newton_failures >= 1
+    assert fallback.stats.steps > 10  # the adaptive steps after the failed fixed one
+    np.testing.assert_allclose(fallback.y, adaptive.y, rtol=1e-3, atol=1e-3)
+
+
 def test_van_der_pol_mu_1000_is_stiff_but_cheap():
     """mu = 1e3 over [0, 3000] (one and a half relaxation cycles): against scipy's Radau at
     rtol 1e-10, and within a step budget an explicit method would exceed many times over."""
@@ -119,6 +148,6 @@ def test_integrating_a_model_without_a_registered_system_is_a_typing_error():
     class Unregistered(NamedTuple):
         a: float
 
-    options = RadauOptions(1e-6, 1e-9, np.inf, 100, 0.0, 0.0)
+    options = RadauOptions(1e-6, 1e-9, np.inf, 100, 0.0, 0.0, 0)
     with pytest.raises(TypingError, match="no system registered"):
         integrate(Unregistered(1.0), np.zeros(0), 0.0, np.zeros(2), 1.0, np.zeros(0), options, 0.0, np.zeros(1))

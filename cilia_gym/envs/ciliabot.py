@@ -119,6 +119,12 @@ class CiliaBotEnv(gym.Env, EzPickle):
     velocity_error_time: a speed-for-accuracy option (default 0 = off): scales the
         integrator's velocity error estimate by h / T (T in s); its error per step is
         measured by ``python -m benchmarks.transition_error`` (docs/numerics.md).
+    fixed_substeps: a speed-for-accuracy option (default 0 = off, adaptive steps with error
+        control): that many equal Radau IIA steps per control step, without error control or
+        event location (the contact set is read at the start of each substep), one Jacobian
+        and factorization while the contact set holds; a substep whose Newton iteration
+        fails is redone adaptively. Its error per step and its effect on the thesis
+        controller are measured in docs/env.md.
     internal_damping: Kelvin-Voigt time c of the legs' bending [s] (``leg.internal_damping``;
         None = the config's). It damps the mesh's highest bending modes, which otherwise set
         the step under changing actions (docs/numerics.md). The -v1 ids set 1e-3.
@@ -170,6 +176,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         max_leg_stretch: float = 0.25,
         work_samples: int = 5,
         velocity_error_time: float = 0.0,
+        fixed_substeps: int = 0,
         internal_damping: float | None = None,
         reaction_on_body: bool | None = None,
         penalty_mode: str | None = None,
@@ -180,7 +187,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
             self, config, action_mode, actuated_legs, control_dt, episode_seconds, max_moment, max_shear,
             max_rate, shear_nodes, forward_reward_weight, ctrl_cost_weight, include_tips, include_contacts,
             reset_noise_scale, rtol, atol, max_body_penetration, max_leg_stretch, work_samples,
-            velocity_error_time, internal_damping, reaction_on_body, penalty_mode, render_mode, config_overrides,
+            velocity_error_time, fixed_substeps, internal_damping, reaction_on_body, penalty_mode, render_mode, config_overrides,
         )
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode: expected one of {tuple(ACTION_MODES)}, got {action_mode!r}")
@@ -201,7 +208,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
             _nonnegative(name, value)
         if internal_damping is not None:
             _nonnegative("internal_damping", internal_damping)
-        for name, value, low in (("shear_nodes", shear_nodes, 2), ("work_samples", work_samples, 2)):
+        for name, value, low in (("shear_nodes", shear_nodes, 2), ("work_samples", work_samples, 2),
+                                 ("fixed_substeps", fixed_substeps, 0)):
             if not isinstance(value, Integral) or isinstance(value, bool) or value < low:
                 raise ValueError(f"{name}: expected an int >= {low}, got {value!r}")
         for name, value in (("include_tips", include_tips), ("include_contacts", include_contacts),
@@ -241,6 +249,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         self.max_leg_stretch = float(max_leg_stretch)
         self.work_samples = int(work_samples)
         self.velocity_error_time = float(velocity_error_time)
+        self.fixed_substeps = int(fixed_substeps)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.control_dt))}
 
@@ -287,7 +296,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
             stretch_samples=np.ascontiguousarray(hermite_shape(np.linspace(0.0, 1.0, 9), mesh.element_length)[1]),
         )
         self.options = RadauOptions(self.rtol, self.atol, np.inf, MAX_STEPS_PER_CONTROL_STEP,
-                                    float(self.scene.config.solver.contact_tolerance), self.velocity_error_time)
+                                    float(self.scene.config.solver.contact_tolerance), self.velocity_error_time,
+                                    self.fixed_substeps)
         self._episode: dict[str, Any] | None = None
         self.solver_stats = SolverStats()  # of the current episode
         self._figure = None
