@@ -54,10 +54,12 @@ class SolverStats:
         self.contact_switches += int(counts.event_switches)
         self.rejected = self.rejected_error + self.rejected_newton + self.rejected_event
 
-    def add_row(self, row) -> None:
-        """Add one interval's counts given as an int row in RadauStats order
-        (:func:`cilia_gym.envs.kernels.step_robot`)."""
-        self.add(RadauStats(*(int(value) for value in row)))
+    @classmethod
+    def from_row(cls, row) -> "SolverStats":
+        """Counts given as an int row in RadauStats order (:func:`cilia_gym.envs.kernels.step_robot`)."""
+        stats = cls()
+        stats.add(RadauStats(*(int(value) for value in row)))
+        return stats
 
     def as_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}

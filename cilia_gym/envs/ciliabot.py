@@ -17,7 +17,7 @@ from ..radau import OK, STATUS_TEXT, RadauOptions
 from ..scene import Scene, build_scene, shear_resultant
 from ..simulate import neighbour_phase_lags
 from ..solver import SolverStats, announce_compilation, checked_inputs
-from .kernels import HEALTH_TEXT, HEALTHY, MOMENT, RATE, SHEAR, ControlLayout, observe_state, step_robot
+from .kernels import HEALTH_TEXT, HEALTHY, MOMENT, RATE, SHEAR, STATS_FIELDS, ControlLayout, observe_state, step_robot
 
 ACTION_MODES = {"moment": MOMENT, "shear": SHEAR, "rate": RATE}
 OBS_RATE_BOUND = 100.0  # rad/s or m/s
@@ -299,7 +299,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
                                     float(self.scene.config.solver.contact_tolerance), self.velocity_error_time,
                                     self.fixed_substeps)
         self._episode: dict[str, Any] | None = None
-        self.solver_stats = SolverStats()  # of the current episode
+        self._stats = np.zeros(STATS_FIELDS, dtype=np.int64)  # of the current episode, RadauStats order
         self._figure = None
 
     # -- episode state ------------------------------------------------------------------
@@ -315,6 +315,11 @@ class CiliaBotEnv(gym.Env, EzPickle):
         self._episode = {"t": float(t0), "y": np.ascontiguousarray(y0, dtype=float), "h_abs": float(step_size),
                          "start_y": body_y, "work": 0.0, "elapsed_steps": int(elapsed_steps),
                          "solver_steps": 0, "solver_rejected": 0}
+
+    @property
+    def solver_stats(self) -> SolverStats:
+        """The integrator's counts over the current episode."""
+        return SolverStats.from_row(self._stats)
 
     def get_state(self) -> dict:
         """Snapshot of the episode: ``reset(options=env.get_state())`` restores it exactly
@@ -363,7 +368,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         else:
             y0, t0, step_size, elapsed = self.initial_state(), 0.0, 0.0, 0
         self._start_episode(y0, float(t0), float(step_size), elapsed)
-        self.solver_stats = SolverStats()
+        self._stats[:] = 0
         announce_compilation(observe_state)
         observation, angles, contact, max_abs_v, max_stretch = observe_state(self.scene.model, self.layout, self._episode["y"])
         body_q = self._episode["y"][self.scene.n_positions - 3:self.scene.n_positions]
@@ -393,7 +398,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         announce_compilation(step_robot)
         outcome = step_robot(self.scene.model, self._base_inputs, self.layout, self.options, e["t"], e["y"],
                              e["h_abs"], action)
-        self.solver_stats.add_row(outcome.stats)
+        self._stats += outcome.stats
         e["solver_steps"] += int(outcome.stats[0])
         e["solver_rejected"] += int(outcome.stats[1] + outcome.stats[2] + outcome.stats[3])
         if outcome.status != OK:

@@ -25,7 +25,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from ..radau import OK, STATUS_TEXT
 from ..solver import SolverStats, announce_compilation
 from .ciliabot import CiliaBotEnv, step_info
-from .kernels import HEALTH_TEXT, HEALTHY, observe_state, step_batch
+from .kernels import HEALTH_TEXT, HEALTHY, STATS_FIELDS, observe_state, step_batch
 
 
 class CiliaBotVectorEnv(VectorEnv):
@@ -58,7 +58,7 @@ class CiliaBotVectorEnv(VectorEnv):
         self._solver_steps = np.zeros(self.num_envs, dtype=np.int64)
         self._solver_rejected = np.zeros(self.num_envs, dtype=np.int64)
         self._started = False
-        self.solver_stats = SolverStats()
+        self._stats = np.zeros(STATS_FIELDS, dtype=np.int64)  # over the env's life, RadauStats order
 
     def _reset_robot(self, i: int, seed: int | None) -> np.ndarray:
         if seed is not None or self._rngs[i] is None:
@@ -114,8 +114,7 @@ class CiliaBotVectorEnv(VectorEnv):
         announce_compilation(step_batch)
         env = self.env
         batch = step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t, self._y, self._h, actions)
-        for row in batch.stats:
-            self.solver_stats.add_row(row)
+        self._stats += batch.stats.sum(axis=0)
         failed = batch.status != OK
         ok = ~failed
         self._t[ok], self._y[ok], self._h[ok] = batch.t[ok], batch.y[ok], batch.h_abs[ok]
@@ -152,6 +151,11 @@ class CiliaBotVectorEnv(VectorEnv):
             infos["final_obs"], infos["_final_obs"] = final_obs, done
             infos["final_info"], infos["_final_info"] = final_info, done
         return observation, rewards.astype(np.float64), terminated, truncated, infos
+
+    @property
+    def solver_stats(self) -> SolverStats:
+        """The integrator's counts over all robots and steps of this vector env."""
+        return SolverStats.from_row(self._stats)
 
     def get_state(self, i: int) -> dict:
         """Snapshot of robot i, in the form of :meth:`CiliaBotEnv.get_state`."""
