@@ -1,13 +1,15 @@
 """Env steps per second: single envs (with the solver / Python split), the native vector env
 at K robots, and SB3's SubprocVecEnv with 2 workers as the baseline of a 2-core machine.
 
-    python -m benchmarks.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64]
+    python -m benchmarks.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64] [--parts single,batched]
 
 Random actions (uniform in [-1, 1], seeded) at the full scale of the registered default;
 medians over ``--repeats`` runs, each started with reset(seed=0) after a warm-up step (the
 numba cache load is not timed). "solver" is the time inside the step kernel
 (:func:`cilia_gym.envs.kernels.step_robot`), "Python" the rest of ``env.step``. Episode ends
-are reset and counted. Result: ``benchmarks/results/env_throughput.md``.
+are reset and counted. The parallel speed-up of the native vector env is measured on the
+same K robots (same trajectories) with one numba thread and with all cores. Result:
+``benchmarks/results/env_throughput.md`` (``env_throughput_<part>.md`` for one part).
 """
 
 from __future__ import annotations
@@ -82,7 +84,10 @@ def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
             "solver_us": 1e6 * timer.seconds / steps, "python_us": 1e6 * (wall - timer.seconds) / steps, "ends": ends}
 
 
-def vector_run(env_id: str, count: int, steps: int) -> float:
+def vector_run(env_id: str, count: int, steps: int, threads: int | None = None) -> float:
+    import numba
+
+    numba.set_num_threads(threads or numba.config.NUMBA_NUM_THREADS)
     vec = gym.make_vec(env_id, num_envs=count, vectorization_mode="vector_entry_point")
     rng = np.random.default_rng(0)
     vec.reset(seed=0)
@@ -91,7 +96,9 @@ def vector_run(env_id: str, count: int, steps: int) -> float:
     start = time.perf_counter()
     for _ in range(rounds):
         vec.step(rng.uniform(-1.0, 1.0, vec.action_space.shape))
-    return rounds * count / (time.perf_counter() - start)
+    rate = rounds * count / (time.perf_counter() - start)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    return rate
 
 
 def subproc_run(env_id: str, steps: int) -> float:
@@ -116,39 +123,49 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--counts", default="1,4,16,64", help="robots per native vector env")
+    parser.add_argument("--parts", default="single,batched")
     args = parser.parse_args()
     if args.repeats < 3:
         parser.error("--repeats: at least 3 runs are needed for a median")
     info = announce_machine()
-    single_rows = []
-    for env_id, policy, kwargs in SINGLE:
+    parts = args.parts.split(",")
+    single_rows, vector_rows, lines = [], [], []
+    for env_id, policy, kwargs in SINGLE if "single" in parts else []:
         runs = [single_run(env_id, policy, kwargs, args.steps) for _ in range(args.repeats)]
         row = {"env": env_id, "policy": policy, "kwargs": str(kwargs) if kwargs else "",
                **{key: statistics.median(r[key] for r in runs) for key in runs[0]}}
         log(str(row))
         single_rows.append(row)
-    vector_rows = []
     counts = [int(c) for c in args.counts.split(",")]
-    for env_id in VECTOR_IDS:
-        row = {"env": env_id, "single": next(r["steps_per_s"] for r in single_rows
-                                             if r["env"] == env_id and r["policy"] == "random" and not r["kwargs"])}
+    for env_id in VECTOR_IDS if "batched" in parts else []:
+        row = {"env": env_id}
         for count in counts:
             row[f"K{count}"] = statistics.median(vector_run(env_id, count, args.steps) for _ in range(args.repeats))
+        largest = max(counts)
+        row["one_thread"] = statistics.median(vector_run(env_id, largest, args.steps, threads=1)
+                                              for _ in range(args.repeats))
+        row["speedup"] = row[f"K{largest}"] / row["one_thread"]
         row["subproc"] = statistics.median(subproc_run(env_id, args.steps) for _ in range(args.repeats))
-        row["best_ratio"] = max(row[f"K{c}"] for c in counts) / row["single"]
         log(str(row))
         vector_rows.append(row)
-    lines = ["## Single env", "", f"{args.steps} env steps per run, control_dt 0.05 s, medians of {args.repeats} runs.", ""]
-    lines += markdown_table(single_rows, [("env", "env"), ("policy", "actions"), ("kwargs", "kwargs"),
-                                          ("steps_per_s", "env steps/s"), ("integrator_steps", "integrator steps / env step"),
-                                          ("solver_us", "solver [us / env step]"), ("python_us", "Python [us / env step]"),
-                                          ("ends", "episode ends")])
-    lines += ["", "## Batched", "", "Random actions; env steps/s summed over the robots. `single` is the single env "
-              "above; `SubprocVecEnv` is SB3's with 2 worker processes of the single env.", ""]
-    lines += markdown_table(vector_rows, [("env", "env"), ("single", "single env")]
-                            + [(f"K{c}", f"native, K = {c}") for c in counts]
-                            + [("subproc", "SubprocVecEnv, 2 workers"), ("best_ratio", "best native / single")])
-    path = write_report("env_throughput", "Env throughput (CiliaBot-v1)", info, lines)
+    if single_rows:
+        lines += ["## Single env", "", f"{args.steps} env steps per run, control_dt 0.05 s, medians of {args.repeats} runs.", ""]
+        lines += markdown_table(single_rows, [("env", "env"), ("policy", "actions"), ("kwargs", "kwargs"),
+                                              ("steps_per_s", "env steps/s"),
+                                              ("integrator_steps", "integrator steps / env step"),
+                                              ("solver_us", "solver [us / env step]"),
+                                              ("python_us", "Python [us / env step]"), ("ends", "episode ends")])
+    if vector_rows:
+        largest = max(counts)
+        lines += ["", "## Batched", "", f"Random actions, about {args.steps} env steps per run; env steps/s summed over "
+                  f"the robots. `1 thread` runs the same K = {largest} robots with one numba thread (the same "
+                  "trajectories), so the speed-up is the parallel one; `SubprocVecEnv` is SB3's with 2 worker "
+                  "processes of the single env (different trajectories, so compare it with K = 1..4).", ""]
+        lines += markdown_table(vector_rows, [("env", "env")] + [(f"K{c}", f"native, K = {c}") for c in counts]
+                                + [("one_thread", f"native, K = {largest}, 1 thread"),
+                                   ("speedup", "parallel speed-up"), ("subproc", "SubprocVecEnv, 2 workers")])
+    name = "env_throughput" if len(parts) == 2 else f"env_throughput_{parts[0]}"
+    path = write_report(name, "Env throughput (CiliaBot-v1)", info, lines)
     log(f"wrote {path}")
 
 

@@ -149,9 +149,9 @@ class LegConfig(_Section):
     density: float = _param(1.0, "kg/m", "ρ", "Linear mass density of each leg", POSITIVE)
     bending_rigidity: float = _param(50.0, "N m^2", "K_M", "Bending rigidity of each leg", POSITIVE)
     damping: float = _param(5.0, "N s/m^2", "ζ", "Damping coefficient", NONNEGATIVE)
-    internal_damping: float = _param(0.0, "s", "c", "Kelvin-Voigt internal damping of the bending: "
-                                     "bending moment K_M (κ + c κ̇); a mode of frequency ω gets the damping "
-                                     "ratio c ω / 2 (0 = the thesis model)", NONNEGATIVE)
+    internal_damping: float = _param(0.0, "s", "c", "Kelvin-Voigt internal damping of the bending "
+                                     "strains κ and r'·r'' (objective): bending moment K_M (κ + c κ̇); a mode of "
+                                     "frequency ω gets the damping ratio c ω / 2 (0 = the thesis model)", NONNEGATIVE)
     nodes: int = _param(5, "—", "n", "Number of nodes per leg", minimum=2)
     base: str = _param("springs", "—", "—", "Base boundary condition",
                        choices=("springs", "clamped"))
