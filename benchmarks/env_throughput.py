@@ -69,18 +69,20 @@ def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
     obs, _ = env.reset(seed=0)
     env.step(act(obs))
     obs, _ = env.reset(seed=0)
-    integrator_steps, ends = 0, 0
+    integrator_steps, switches, ends = 0, 0, 0
     with KernelTimer() as timer:
         start = time.perf_counter()
         for _ in range(steps):
             obs, _, terminated, truncated, info = env.step(act(obs))
             if terminated or truncated:
                 integrator_steps += info["solver_steps"]
+                switches += env.unwrapped.solver_stats.contact_switches
                 ends += 1
                 obs, _ = env.reset()
         wall = time.perf_counter() - start
     integrator_steps += info["solver_steps"]
-    return {"steps_per_s": steps / wall, "integrator_steps": integrator_steps / steps,
+    switches += env.unwrapped.solver_stats.contact_switches
+    return {"steps_per_s": steps / wall, "integrator_steps": integrator_steps / steps, "switches": switches / steps,
             "solver_us": 1e6 * timer.seconds / steps, "python_us": 1e6 * (wall - timer.seconds) / steps, "ends": ends}
 
 
@@ -153,6 +155,7 @@ def main() -> None:
         lines += markdown_table(single_rows, [("env", "env"), ("policy", "actions"), ("kwargs", "kwargs"),
                                               ("steps_per_s", "env steps/s"),
                                               ("integrator_steps", "integrator steps / env step"),
+                                              ("switches", "contact switches / env step"),
                                               ("solver_us", "solver [us / env step]"),
                                               ("python_us", "Python [us / env step]"), ("ends", "episode ends")])
     if vector_rows:
