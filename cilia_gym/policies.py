@@ -6,17 +6,12 @@
   then runs continuously inside the integrator, so CiliaBot with this policy reproduces
   the standalone thesis run;
 * in ``"moment"`` mode it is a *sampled* P-law M0 = K (-omega - psidot) held over each
-  control step. No sampled gain reproduces the thesis gait: the basal slope is the
-  lightest degree of freedom of a leg (the continuous law with Kp = 500 damps it at
-  ~1e6 1/s), so a rate fed back once per 0.05 s makes the loop unstable at K >= 1 N m s
-  (the base element kinks: local stretch > 400 %, the body is crushed after 1.5 s),
-  while the stable gains K <= 0.5 N m s give moments too small to turn the legs against
-  gravity and contact: 0.19 m in 10 s against ~4 m with the continuous law
-  (``python -m benchmarks.sampled_plaw``, the env's accurate default integration; with
-  the fast ``velocity_error_time=1`` K = 1 looks stable, because that option's numerical
-  damping of the high modes hides the instability). The default ``sampled_gain`` = 0.5 is
-  the largest stable one tried; this policy is a lower baseline, and rate mode is the
-  thesis controller.
+  control step, a lower baseline rather than the thesis controller. The basal slope is the
+  lightest degree of freedom of a leg (the continuous law with Kp = 500 damps it within
+  microseconds), so a rate fed back once per control step destabilises the loop at large
+  gains, while small gains give moments too small to turn the legs against gravity and
+  contact. ``sampled_gain`` defaults to the largest gain that stayed stable in
+  ``python -m benchmarks.sampled_plaw`` (results in ``benchmarks/results/sampled_plaw.md``).
 """
 
 from __future__ import annotations

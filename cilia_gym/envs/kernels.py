@@ -19,7 +19,7 @@ from ..physics.body import body_point
 from ..physics.contact import penetration
 from ..physics.inextensibility import local_stretch
 from ..radau import OK
-from ..system import BODY_FREE, Inputs, contact_flags, integrate_robot, leg_dofs, state_sizes
+from ..system import Inputs, contact_flags, integrate_robot, leg_dofs, state_sizes
 
 MOMENT, SHEAR, RATE = 0, 1, 2  # ControlLayout.action_mode
 HEALTHY, FLIPPED, CRUSHED, OVERSTRETCHED = 0, 1, 2, 3  # StepOutcome.health
@@ -348,4 +348,4 @@ def observe_state(model, layout, y):
 
 
 __all__ = ["ControlLayout", "StepOutcome", "BatchOutcome", "step_robot", "step_batch", "observe_state",
-           "MOMENT", "SHEAR", "RATE", "HEALTH_TEXT", "BODY_FREE"]
+           "MOMENT", "SHEAR", "RATE", "HEALTH_TEXT"]
