@@ -6,8 +6,9 @@ at K robots, and SB3's SubprocVecEnv with 2 workers as the baseline of a 2-core 
 Random actions (uniform in [-1, 1], seeded) at the full scale of the registered default;
 medians over ``--repeats`` runs, each started with reset(seed=0) after a warm-up step (the
 numba cache load is not timed). "solver" is the time inside the step kernel
-(:func:`cilia_gym.envs.kernels.step_robot`), "Python" the rest of ``env.step``. Episode ends
-are reset and counted. The parallel speed-up of the native vector env is measured on the
+(:func:`cilia_gym.envs.kernels.step_robot`, including the call's argument conversion),
+"outside the kernel" the rest of ``env.step``, and "policy and loop" the time spent outside
+``env.step`` (the action, the benchmark loop, resets). Episode ends are reset and counted. The parallel speed-up of the native vector env is measured on the
 same K robots (same trajectories) with one numba thread and with all cores. Result:
 ``benchmarks/results/env_throughput.md`` (``env_throughput_<part>.md`` for one part).
 """
@@ -70,10 +71,14 @@ def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
     env.step(act(obs))
     obs, _ = env.reset(seed=0)
     integrator_steps, switches, ends = 0, 0, 0
+    in_step = 0.0
     with KernelTimer() as timer:
         start = time.perf_counter()
         for _ in range(steps):
-            obs, _, terminated, truncated, info = env.step(act(obs))
+            action = act(obs)
+            step_start = time.perf_counter()
+            obs, _, terminated, truncated, info = env.step(action)
+            in_step += time.perf_counter() - step_start
             if terminated or truncated:
                 integrator_steps += info["solver_steps"]
                 switches += env.unwrapped.solver_stats.contact_switches
@@ -83,7 +88,8 @@ def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
     integrator_steps += info["solver_steps"]
     switches += env.unwrapped.solver_stats.contact_switches
     return {"steps_per_s": steps / wall, "integrator_steps": integrator_steps / steps, "switches": switches / steps,
-            "solver_us": 1e6 * timer.seconds / steps, "python_us": 1e6 * (wall - timer.seconds) / steps, "ends": ends}
+            "solver_us": 1e6 * timer.seconds / steps, "python_us": 1e6 * (in_step - timer.seconds) / steps,
+            "outside_us": 1e6 * (wall - in_step) / steps, "ends": ends}
 
 
 def vector_run(env_id: str, count: int, steps: int, threads: int | None = None) -> float:
@@ -157,7 +163,8 @@ def main() -> None:
                                               ("integrator_steps", "integrator steps / env step"),
                                               ("switches", "contact switches / env step"),
                                               ("solver_us", "solver [us / env step]"),
-                                              ("python_us", "Python [us / env step]"), ("ends", "episode ends")])
+                                              ("python_us", "env.step outside the kernel [us]"),
+                                              ("outside_us", "policy and loop [us]"), ("ends", "episode ends")])
     if vector_rows:
         largest = max(counts)
         lines += ["", "## Batched", "", f"Random actions, about {args.steps} env steps per run; env steps/s summed over "

@@ -79,7 +79,7 @@ class Model(NamedTuple):
     tip_force: np.ndarray  # (2,)
     has_rate_control: bool
     has_base_moment: bool
-    reaction_on_body: bool  # the body takes -M0 of every base moment (physics/actuation.py)
+    reaction_on_body: bool  # the body takes -M0 |r'(0)|^2 of every base moment (physics/actuation.py)
     has_tip_contact: bool
     terrain: np.ndarray
     contact_epsilon: float
@@ -480,7 +480,7 @@ BASE_SLOPES = (1, 3)  # local indices of X'(0), Y'(0), where base moments act (E
 class BaseActuationJacobian(NamedTuple):
     """Derivatives of the base moments and the P-law over each leg's base slopes
     (X'(0), Y'(0)) (Eqs. 3.21, 3.25): on the slopes' own equations, and on the body's
-    rotation through the P-law's reaction -M0 (zero without ``reaction_on_body``)."""
+    rotation through the reaction -M0 |r'(0)|^2 (zero without ``reaction_on_body``)."""
 
     dq: np.ndarray  # (N, 2, 2) dF_slopes / d slopes
     dv: np.ndarray  # (N, 2, 2) dF_slopes / d slope rates
