@@ -1,0 +1,76 @@
+"""The env's step kernels (envs/kernels.py) against independent numpy formulas."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import cilia_gym  # noqa: F401  (registers the environments)
+from cilia_gym.envs.kernels import actuation_power, control_inputs, observe_state
+from cilia_gym.scene import basal_angles, basal_rates, tip_positions
+
+
+def moving_env(env_id, **kwargs):
+    env = gym.make(env_id, **kwargs).unwrapped
+    env.reset(seed=3)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        env.step(rng.uniform(-1, 1, env.action_space.shape))
+    return env, env.get_state()["state"], rng.uniform(-1, 1, env.action_space.shape)
+
+
+@pytest.mark.parametrize("reaction", [False, True])
+def test_moment_power_is_the_positive_part_of_moment_times_relative_rate(reaction):
+    env, y, action = moving_env("CiliaBot-v1", reaction_on_body=reaction)
+    inputs = control_inputs(env._base_inputs, env.layout, action)
+    np.testing.assert_array_equal(inputs.base_moment, action * env.max_moment)
+    q_legs, v_legs, _, body_v = env.scene.legs_state(y)
+    relative = basal_rates(q_legs, v_legs) - (body_v[2] if reaction else 0.0)
+    expected = np.sum(np.maximum(inputs.base_moment * relative, 0.0))
+    assert expected > 0
+    assert actuation_power(env.scene.model, inputs, env.layout.action_mode, y) == pytest.approx(expected, rel=1e-12)
+
+
+def test_rate_power_uses_the_p_law_moment():
+    env, y, action = moving_env("CiliaBotRate-v1", reaction_on_body=False)
+    inputs = control_inputs(env._base_inputs, env.layout, action)
+    q_legs, v_legs, _, _ = env.scene.legs_state(y)
+    rate = basal_rates(q_legs, v_legs)
+    moment = inputs.rate_gain * (action * env.max_rate - rate)
+    expected = np.sum(np.maximum(moment * rate, 0.0))
+    assert actuation_power(env.scene.model, inputs, env.layout.action_mode, y) == pytest.approx(expected, rel=1e-12)
+
+
+def test_shear_power_is_a_int_f_kappadot_per_leg():
+    env, y, action = moving_env("CiliaBotShear-v1")
+    inputs = control_inputs(env._base_inputs, env.layout, action)
+    mesh = env.scene.mesh
+    values = action.reshape(9, env.shear_nodes) * env.max_shear
+    np.testing.assert_allclose(inputs.shear_resultant, np.tensordot(values, env.layout.shear_basis, axes=1),
+                               rtol=1e-12, atol=1e-12)
+    q_legs, v_legs, _, _ = env.scene.legs_state(y)
+    expected = 0.0
+    for k in range(9):
+        q, v = q_legs[k], v_legs[k]
+        xs, ys = q[mesh.x_dofs] @ mesh.dphi.T, q[mesh.y_dofs] @ mesh.dphi.T
+        xc, yc = q[mesh.x_dofs] @ mesh.ddphi.T, q[mesh.y_dofs] @ mesh.ddphi.T
+        xsd, ysd = v[mesh.x_dofs] @ mesh.dphi.T, v[mesh.y_dofs] @ mesh.dphi.T
+        xcd, ycd = v[mesh.x_dofs] @ mesh.ddphi.T, v[mesh.y_dofs] @ mesh.ddphi.T
+        kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
+        expected += max(0.0, env.scene.model.filament_spacing
+                        * np.sum(inputs.shear_resultant[k] * kappa_rate * mesh.qp_weight))
+    assert expected > 0
+    assert actuation_power(env.scene.model, inputs, env.layout.action_mode, y) == pytest.approx(expected, rel=1e-10)
+
+
+def test_the_observation_follows_observation_structure():
+    env, y, _ = moving_env("CiliaBot-v1", include_tips=True, include_contacts=True)
+    observation, angles, contact, _, _ = observe_state(env.scene.model, env.layout, y)
+    q_legs, v_legs, body_q, body_v = env.scene.legs_state(y)
+    psi = basal_angles(q_legs)
+    x_terr = env.scene.config.terrain.x
+    expected = np.concatenate([np.cos(psi), np.sin(psi), basal_rates(q_legs, v_legs), [body_q[0] - x_terr],
+                               [body_q[2]], body_v, x_terr - tip_positions(q_legs)[:, 0], contact.astype(float)])
+    assert observation.size == sum(env.observation_structure.values()) == expected.size
+    np.testing.assert_allclose(observation, np.clip(expected, env.layout.observation_low, env.layout.observation_high),
+                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(angles, psi)
