@@ -15,9 +15,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from ..physics.actuation import basal_angle_rate
 from ..physics.body import body_point
 from ..physics.contact import penetration
-from ..physics.inextensibility import local_stretch
+from ..physics.filament import internal_shear_power
+from ..physics.inextensibility import inextensibility_measure, local_stretch
 from ..radau import OK
 from ..system import Inputs, contact_flags, integrate_robot, leg_dofs, state_sizes
 
@@ -103,41 +105,20 @@ def actuation_power(model, inputs, action_mode, y):
     """Positive mechanical power of the actuators at one state [W], leg by leg:
     base moments max(M0 (psidot(0) - thetadot), 0) (the relative rate when the motor sits in
     the body, ``reaction_on_body``; Eqs. 3.21, 3.25), internal shear max(a int F kappadot ds, 0)
-    (Eq. 3.13)."""
+    (Eq. 3.13). The env's legs have free bases, so each leg's unknowns are a slice of y."""
     free, body, nq = state_sizes(model)
-    f0 = model.first_dof
     body_rate = 0.0
     if body == 3 and model.reaction_on_body:
         body_rate = y[2 * nq - 1]
     power = 0.0
     for k in range(model.legs):
-        o = k * free - f0
+        q = y[k * free:(k + 1) * free]
+        v = y[nq + k * free:nq + (k + 1) * free]
         if action_mode == SHEAR:
-            shear = inputs.shear_resultant[k]
-            total = 0.0
-            for e in range(model.x_dofs.shape[0]):
-                for p in range(model.qp_weight.shape[0]):
-                    if shear[e, p] == 0.0:
-                        continue
-                    xs = ys = xc = yc = xsd = ysd = xcd = ycd = 0.0
-                    for j in range(4):
-                        ix = o + model.x_dofs[e, j]
-                        iy = o + model.y_dofs[e, j]
-                        xs += model.dphi[p, j] * y[ix]
-                        ys += model.dphi[p, j] * y[iy]
-                        xc += model.ddphi[p, j] * y[ix]
-                        yc += model.ddphi[p, j] * y[iy]
-                        xsd += model.dphi[p, j] * y[nq + ix]
-                        ysd += model.dphi[p, j] * y[nq + iy]
-                        xcd += model.ddphi[p, j] * y[nq + ix]
-                        ycd += model.ddphi[p, j] * y[nq + iy]
-                    kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
-                    total += shear[e, p] * kappa_rate * model.qp_weight[p]
-            power += max(0.0, model.filament_spacing * total)
+            power += max(0.0, internal_shear_power(q, v, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi,
+                                                   model.ddphi, inputs.shear_resultant[k], model.filament_spacing))
         else:
-            xs = y[o + 1]
-            ys = y[o + 3]
-            rate = (xs * y[nq + o + 3] - ys * y[nq + o + 1]) / (xs * xs + ys * ys)
+            rate = basal_angle_rate(q, v)
             if action_mode == MOMENT:
                 moment = inputs.base_moment[k]
             else:
@@ -193,15 +174,7 @@ def leg_measures(model, layout, y):
     for k in range(model.legs):
         for d in range(m):
             q[d] = model.clamped_q[k, d] if d < model.first_dof else y[k * free + d - model.first_dof]
-        measure = 0.0
-        for e in range(model.x_dofs.shape[0]):
-            for p in range(model.qp_weight.shape[0]):
-                xs = ys = 0.0
-                for j in range(4):
-                    xs += model.dphi[p, j] * q[model.x_dofs[e, j]]
-                    ys += model.dphi[p, j] * q[model.y_dofs[e, j]]
-                measure += (xs * xs + ys * ys - 1.0) * model.qp_weight[p]
-        worst_v = max(worst_v, abs(measure))
+        worst_v = max(worst_v, abs(inextensibility_measure(q, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi)))
         worst_stretch = max(worst_stretch, local_stretch(q, model.x_dofs, model.y_dofs, layout.stretch_samples))
     return worst_v, worst_stretch
 

@@ -169,6 +169,30 @@ def add_internal_shear(
 
 
 @njit(cache=True)
+def internal_shear_power(q, v, x_dofs, y_dofs, qp_weight, dphi, ddphi, shear_resultant, filament_spacing):
+    """Power a int F kappadot ds that the internal shear of :func:`add_internal_shear` puts
+    into one leg (the rate of its work; Eq. 3.13)."""
+    total = 0.0
+    for e in range(x_dofs.shape[0]):
+        for p in range(qp_weight.shape[0]):
+            if shear_resultant[e, p] == 0.0:
+                continue
+            xs = ys = xc = yc = xsd = ysd = xcd = ycd = 0.0
+            for k in range(4):
+                xs += dphi[p, k] * q[x_dofs[e, k]]
+                ys += dphi[p, k] * q[y_dofs[e, k]]
+                xc += ddphi[p, k] * q[x_dofs[e, k]]
+                yc += ddphi[p, k] * q[y_dofs[e, k]]
+                xsd += dphi[p, k] * v[x_dofs[e, k]]
+                ysd += dphi[p, k] * v[y_dofs[e, k]]
+                xcd += ddphi[p, k] * v[x_dofs[e, k]]
+                ycd += ddphi[p, k] * v[y_dofs[e, k]]
+            kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
+            total += shear_resultant[e, p] * kappa_rate * qp_weight[p]
+    return filament_spacing * total
+
+
+@njit(cache=True)
 def add_tip_load(tip_force_x, tip_force_y, tip_x_dof, force):
     """Dead (fixed-direction) force at the tip: F . dr(l), r(l) = (q[tip_x], q[tip_x + 2])."""
     force[tip_x_dof] += tip_force_x

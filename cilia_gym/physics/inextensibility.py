@@ -150,6 +150,21 @@ def subtract_mass_derivative(
 
 
 @njit(cache=True)
+def inextensibility_measure(q, x_dofs, y_dofs, qp_weight, dphi):
+    """The thesis measure V = int (X'^2 + Y'^2 - 1) ds of one leg (Eq. 3.40)."""
+    measure = 0.0
+    for e in range(x_dofs.shape[0]):
+        for p in range(qp_weight.shape[0]):
+            xs = 0.0
+            ys = 0.0
+            for k in range(4):
+                xs += dphi[p, k] * q[x_dofs[e, k]]
+                ys += dphi[p, k] * q[y_dofs[e, k]]
+            measure += (xs * xs + ys * ys - 1.0) * qp_weight[p]
+    return measure
+
+
+@njit(cache=True)
 def local_stretch(q, x_dofs, y_dofs, dphi_samples):
     """max over sample points of | |r'| - 1 | for one leg (dphi_samples: (S, 4))."""
     worst = 0.0
