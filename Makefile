@@ -18,6 +18,7 @@ demo: $(STAMP)
 	$(PY) -m cilia_gym simulate thesis --out runs/thesis
 
 test: $(STAMP)
+	$(PY) -m ruff check .
 	$(PY) -m pytest -q
 
 bench: $(STAMP)

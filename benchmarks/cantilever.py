@@ -143,7 +143,7 @@ def refined_reference(args) -> tuple[dict, float, str]:
         timeout = args.ref_timeout if i + 1 < len(args.ref_rtols) else 3 * args.ref_timeout
         log(f"(b) computing the n = {args.ref_nodes}, rtol {rtol:g} reference (budget {timeout:g} s) ...")
         try:
-            data = run_with_timeout(lambda: compute_refined(args.ref_nodes, rtol), timeout)
+            data = run_with_timeout(lambda rtol=rtol: compute_refined(args.ref_nodes, rtol), timeout)
         except (RunTimeout, RunFailed) as exc:
             notes.append(f"rtol {rtol:g}: {exc}")
             log(f"(b) reference at rtol {rtol:g}: {exc}")

@@ -86,8 +86,10 @@ def _random(task: dict) -> dict:
     env.reset(seed=0)
     steps = 40
     start = time.perf_counter()
-    for done in range(1, steps + 1):
+    done = 0
+    while done < steps:
         _, _, terminated, truncated, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
+        done += 1
         if terminated or truncated:
             break
     wall = time.perf_counter() - start

@@ -34,8 +34,9 @@ def run(max_moment: float, penalty: str, steps: int, stretch_limit: float, wall_
     env.reset(seed=SEED)
     start = time.perf_counter()
     worst, done, ended = 0.0, 0, ""
-    for done in range(1, steps + 1):
+    while done < steps:
         _, _, terminated, truncated, info = env.step(rng.uniform(-1.0, 1.0, env.action_space.shape))
+        done += 1
         worst = max(worst, info["max_local_stretch"])
         if worst >= stretch_limit:
             ended = f"stretch {worst:.3f} at t = {info['time']:.2f} s"

@@ -28,7 +28,7 @@ def reference_path(scene: str, t_final: float, rtol: float) -> Path:
 
 
 def compute(scene_name: str, t_final: float, rtol: float, dt_out: float, overrides=()) -> Path:
-    scene = build_scene(scene_name, list(overrides))  # noqa: the config is re-read with max_steps below
+    scene = build_scene(scene_name, list(overrides))  # the config is re-read with max_steps below
     runs = {}
     for tol in (rtol, 10 * rtol):
         start = time.perf_counter()

@@ -14,7 +14,6 @@ import argparse
 import time
 
 import gymnasium as gym
-import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import ThesisPolicy

@@ -544,8 +544,11 @@ def add_stats(a, b):
 
 
 @njit(cache=True)
-def adaptive(model, inputs, t, y, t_end, t_out, options, h_abs, progress, out, filled):
-    """The adaptive stepping of :func:`integrate`, filling ``out`` from row ``filled`` on."""
+def adaptive(model, inputs, t, y, t_end, t_out, options, h_abs, progress, out, filled):  # noqa: C901
+    """The adaptive stepping of :func:`integrate`, filling ``out`` from row ``filled`` on.
+
+    One loop on purpose: the step history, factorizations and dense output it carries would
+    otherwise travel between kernels by value at every step."""
     n = y.shape[0]
     while filled < t_out.shape[0] and t_out[filled] <= t:
         out[filled] = y

@@ -194,7 +194,7 @@ def empty_interface(model, with_jacobian, dtype):
 
 
 @njit(cache=True)
-def evaluate(model, inputs, y, with_jacobian, contact_mode):
+def evaluate(model, inputs, y, with_jacobian, contact_mode):  # noqa: C901 (one pass adds every term of every leg)
     """Generalised forces, mass matrices and (optionally) their derivatives (an
     :class:`Evaluation`).
 
@@ -713,7 +713,7 @@ def newton_solve(model, blocks, factor, c, b):
 
 
 @njit(cache=True)
-def dense_jacobian(model, inputs, y):
+def dense_jacobian(model, inputs, y):  # noqa: C901 (assembles every block of NewtonBlocks)
     """Full Jacobian of y' = rhs(y) as a dense matrix (for scipy's solvers and tests).
 
     M^-1 is applied column by column with the same Woodbury solve as :func:`rhs`: the

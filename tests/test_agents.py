@@ -79,7 +79,7 @@ def test_agent_configs_build_the_intended_ppo_models():
     assert sorted(path.stem for path in AGENT_CONFIGS) == sorted(expected)
     for path in AGENT_CONFIGS:
         hp = train.load_hyperparams(path)
-        env = DummyVecEnv([lambda: train.make_env(hp.env_id, **hp.env_kwargs)])
+        env = DummyVecEnv([lambda hp=hp: train.make_env(hp.env_id, **hp.env_kwargs)])
         model = PPO(env=env, **hp.model_kwargs)
         assert (hp.env_id, env.action_space.shape[0]) == expected[path.stem], path.name
         n_steps, batch_size, gamma = rollout.get(path.stem, (512, 128, 0.99))
