@@ -134,6 +134,8 @@ def main() -> None:
     parser.add_argument("--settings", default=",".join(f"{r:g}:{v:g}" for r, v in SETTINGS),
                         help="'rtol:velocity_error_time[:fixed_substeps],...' to compare (rtol = atol)")
     parser.add_argument("--v1", action="store_true", help="the dynamics of the -v1 env ids")
+    parser.add_argument("--contact-tolerance", type=float, default=1e-5,
+                        help="solver.contact_tolerance of the settings (the reference uses 1e-8)")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="config override for the reference and every setting, e.g. leg.internal_damping=1e-3")
     args = parser.parse_args()
@@ -153,7 +155,7 @@ def main() -> None:
         f"{len(states) - 1} control steps{' (episode ended: ' + ref['meta']['ended_early'] + ')' if ref['meta']['ended_early'] else ''}, "
         f"{ref['meta']['wall_s']:.0f} s; its 10x looser check run has max body transition error "
         f"{ref['meta']['check_max_body_transition_error']:.1e} m. Median body displacement per control step: "
-        f"{motion:.2e} m. Largest velocity entry of the reference states (a base-slope rate X'(0), Y'(0) "
+        f"{motion:.2e} m. Settings' contact hysteresis: {args.contact_tolerance:g} m. Largest velocity entry of the reference states (a base-slope rate X'(0), Y'(0) "
         f"in 1/s): {peak_velocity:.1e}.",
         "",
         "| rtol = atol | velocity_error_time [s] | fixed_substeps | ms per env step | body error median / max [m] "
@@ -166,6 +168,7 @@ def main() -> None:
         rtol, velocity_error_time = fields[:2]
         substeps = int(fields[2]) if len(fields) > 2 else 0
         errors = transition_errors(make_env(args.action_mode, rtol, rtol, velocity_error_time,
+                                            contact_tolerance=args.contact_tolerance,
                                             max_moment=args.max_moment, overrides=overrides,
                                             fixed_substeps=substeps, env_kwargs=env_kwargs), states)
         lines.append(
@@ -176,7 +179,8 @@ def main() -> None:
         )
         print(lines[-1], flush=True)
     suffix = ((f"_M{args.max_moment:g}" if args.action_mode == "moment" else "") + overrides_suffix(overrides)
-              + ("_v1" if env_kwargs else ""))
+              + ("_v1" if env_kwargs else "")
+              + (f"_contact{args.contact_tolerance:g}" if args.contact_tolerance != 1e-5 else ""))
     write_report(f"transition_error_{args.action_mode}{suffix}",
                  f"One-step (transition) error under random actions, {args.action_mode} mode", info, lines)
 
