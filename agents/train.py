@@ -11,8 +11,12 @@ in scope), ``lin_<x>`` schedules for ``learning_rate``/``clip_range``/``clip_ran
 every other key goes to ``PPO(...)``. ``python -m rl_zoo3.train --algo ppo --env <id>
 --gym-packages cilia_gym -conf <file>`` reads the same files.
 
+Ids with a native vector env (the ``-v1`` ids) train on it: ``n_envs`` robots in one
+process, stepped in parallel over the cores (:class:`cilia_gym.envs.CiliaBotVecEnv`); the
+others on SB3's ``SubprocVecEnv``.
+
 DIR gets ``model.zip``, ``vecnormalize.pkl``, ``env.json`` (env id and kwargs),
-``train_summary.json``, ``monitor/`` (training episodes), ``eval_monitor/``, ``eval/``
+``train_summary.json`` (with the git commit and package versions), ``monitor/`` (training episodes), ``eval_monitor/``, ``eval/``
 (EvalCallback results), ``best/`` (best model and its VecNormalize stats),
 ``checkpoints/`` and ``logs/`` (progress.csv, plus TensorBoard events when installed).
 A run resumed into the directory of the run it continues keeps that run's evaluations up to
@@ -41,9 +45,11 @@ from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback,
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.utils import LinearSchedule
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecMonitor, VecNormalize
 
 import cilia_gym  # noqa: F401  (registers the environments, also in subprocesses)
+from cilia_gym.envs import CiliaBotVecEnv
+from cilia_gym.envs.registration import VECTOR_ENTRY_POINT
 
 ENV_SPEC_FILE = "env.json"
 RUNS_DIR = Path("runs/agents")
@@ -205,6 +211,16 @@ class _SaveVecNormalize(BaseCallback):
 
 
 def _vec_env(hp: Hyperparams, n_envs: int, seed: int, monitor_dir: Path, append: bool) -> VecEnv:
+    """The training or evaluation envs: the native batched env (one process, K robots in
+    one numba call) for ids that have one, else SB3's vector envs of single envs."""
+    if gym.spec(hp.env_id).vector_entry_point == VECTOR_ENTRY_POINT:
+        venv = CiliaBotVecEnv(hp.env_id, n_envs, **hp.env_kwargs)
+        venv.seed(seed)
+        monitor_dir.mkdir(parents=True, exist_ok=True)
+        # VecMonitor always starts a new file: a resumed run writes its own beside the first
+        name = "vec" if not append else f"vec_resumed_{time.strftime('%Y%m%d_%H%M%S')}"
+        keywords = hp.monitor_kwargs.get("info_keywords", MONITOR_INFO_KEYWORDS)
+        return VecMonitor(venv, filename=str(monitor_dir / name), info_keywords=tuple(keywords))
     return make_vec_env(
         partial(make_env, hp.env_id), n_envs=n_envs, seed=seed, env_kwargs=hp.env_kwargs,
         monitor_dir=str(monitor_dir), monitor_kwargs={**hp.monitor_kwargs, "override_existing": not append},
@@ -238,6 +254,32 @@ def _prepend_evaluations(path: Path, earlier: dict[str, np.ndarray]) -> None:
             new = {key: data[key] for key in data.files}
     np.savez(path, **{key: np.concatenate([values, new[key]]) if key in new else values
                       for key, values in earlier.items()})
+
+
+def _git_commit() -> str | None:
+    """HEAD of the repository the package runs from, with "-dirty" for uncommitted changes."""
+    import subprocess
+
+    root = Path(__file__).resolve().parent.parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return commit.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
+def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    versions = {}
+    for package in ("cilia_gym", "gymnasium", "stable-baselines3", "torch", "numpy", "numba", "scipy"):
+        try:
+            versions[package] = version(package)
+        except PackageNotFoundError:
+            versions[package] = "not installed"
+    return versions
 
 
 def _importable(*modules: str) -> bool:
@@ -342,6 +384,9 @@ def train(
         "wall_clock_seconds": wall_clock + (earlier_wall_clock or 0.0),
         "segment_wall_clock_seconds": wall_clock, "earlier_wall_clock_known": not resume or earlier_wall_clock is not None,
         "tensorboard": "tensorboard" in formats,
+        "vec_env": type(train_env.unwrapped).__name__,
+        "git_commit": _git_commit(),
+        "versions": _versions(),
     }
     (out_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
     train_env.close()

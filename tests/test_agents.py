@@ -155,6 +155,22 @@ def test_training_writes_a_model_that_evaluates(trained_run):
     assert policy.normalizer is not None and not policy.normalizer.training
 
 
+def test_v1_ids_train_on_the_native_vector_env_and_record_the_run(tmp_path):
+    config = tmp_path / "tiny_v1.yaml"
+    entry = {**TINY_CONFIG["CiliaBotRate-v0"], "n_envs": 2, "n_timesteps": 128, "env_kwargs": {"episode_seconds": 1.0}}
+    config.write_text(yaml.safe_dump({"CiliaBotRate-v1": entry}))
+    result = train.train(config, seed=0, out=tmp_path / "run", eval_freq=64, eval_episodes=1, checkpoint_freq=64)
+    assert result.num_timesteps == 128
+    summary = json.loads((result.out_dir / "train_summary.json").read_text())
+    assert summary["vec_env"] == "CiliaBotVecEnv" and summary["env_id"] == "CiliaBotRate-v1"
+    assert summary["versions"]["gymnasium"] == gym.__version__ and "git_commit" in summary
+    monitor = (result.out_dir / "monitor" / "vec.monitor.csv").read_text().splitlines()
+    assert monitor[1].split(",")[3:] == ["distance_travelled", "total_actuation_work"]
+    assert len(monitor) - 2 == 2 * (128 // 2 // 20)  # 1 s (20-step) episodes of both robots
+    rows, _ = evaluate.evaluate_policy_metrics(None, None, str(result.out_dir / "model.zip"), episodes=1, seed=0)
+    assert len(rows) == 1 and all(np.isfinite(rows[0][name]) for name in evaluate.METRICS)
+
+
 def test_resume_continues_num_timesteps(trained_run, tmp_path):
     config, result = trained_run
     at_end = shutil.copytree(result.out_dir, tmp_path / "run")  # the first run as it finished, 256 steps
