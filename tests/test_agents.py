@@ -98,6 +98,18 @@ def test_agent_configs_build_the_intended_ppo_models():
     assert 0.005 <= energy.env_kwargs["ctrl_cost_weight"] <= 0.01
 
 
+def test_v1_configs_build_ppo_on_the_native_vector_env(tmp_path):
+    configs = sorted((AGENT_CONFIG_DIR / "v1").glob("*.yaml"))
+    assert [path.stem for path in configs] == ["ppo_full_rate"]
+    hp = train.load_hyperparams(configs[0])
+    assert (hp.env_id, hp.n_envs, hp.n_timesteps) == ("CiliaBotRate-v1", 16, 1_000_000)
+    venv = train._vec_env(hp, 2, 0, tmp_path / "monitor", append=False)
+    model = PPO(env=venv, **hp.model_kwargs)
+    assert type(venv.unwrapped).__name__ == "CiliaBotVecEnv" and venv.action_space.shape == (9,)
+    assert (model.n_steps, model.batch_size) == (128, 256)
+    venv.close()
+
+
 def test_bad_hyperparameters_name_the_problem(tmp_path):
     config = tmp_path / "bad.yaml"
     config.write_text("CiliaBotRate-v0:\n  n_timesteps: 10\n  policy: MlpPolicy\n  learning_rate: 3e-4\n")
