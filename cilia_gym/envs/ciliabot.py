@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from numbers import Integral, Real
 from typing import Any
@@ -233,7 +234,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         scene = build_scene(base.override(overrides))
         model = scene.model._replace(has_base_moment=action_mode == "moment", has_shear=action_mode == "shear",
                                      has_rate_control=action_mode == "rate")
-        self.scene: Scene = Scene(scene.config, scene.mesh, model, scene.inputs, scene.y0, scene.body)
+        self.scene: Scene = dataclasses.replace(scene, model=model)
         legs = self.scene.legs
         self.actuated = _actuated_indices(actuated_legs, legs)
         self.action_mode = action_mode
