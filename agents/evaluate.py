@@ -16,6 +16,7 @@ import argparse
 import csv
 import json
 import math
+import time
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -31,7 +32,6 @@ from .metrics import episode_metrics
 from .train import make_env, read_env_spec, vecnormalize_path
 
 NAMED_POLICIES = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": RandomPolicy}
-DEFAULT_ENV_ID = "CiliaBot-v0"
 METRICS = ("forward_speed", "distance", "actuation_work", "cost_of_transport", "mean_lag_deg",
            "lag_spread_deg", "metachronal_order", "episode_seconds", "episode_return")
 
@@ -61,12 +61,16 @@ def robot_weight(config: SceneConfig) -> float:
 
 def resolve_env(policy: str, env_id: str | None, env_kwargs: dict[str, Any] | None) -> tuple[str, dict[str, Any]]:
     """Env id and kwargs to evaluate on: for a model, its training env (``env.json``) unless
-    ``env_id`` names another env, updated with ``env_kwargs``; for a named policy, ``env_id``
-    (default CiliaBot-v0) with ``env_kwargs``."""
+    ``env_id`` names another env, updated with ``env_kwargs``; for a named policy, or a model
+    without ``env.json``, ``env_id`` is required (ValueError without it: never a guess)."""
     trained_on = None if policy in NAMED_POLICIES else read_env_spec(_model_path(policy))
     if trained_on is not None and env_id in (None, trained_on[0]):
         return trained_on[0], {**trained_on[1], **(env_kwargs or {})}
-    return env_id or DEFAULT_ENV_ID, dict(env_kwargs or {})
+    if env_id is None:
+        what = (f"the named policy {policy!r} fits several envs" if policy in NAMED_POLICIES
+                else f"{policy} has no env.json beside it")
+        raise ValueError(f"env: {what}; name the env to evaluate on (--env, e.g. CiliaBotRate-v1)")
+    return env_id, dict(env_kwargs or {})
 
 
 def _model_path(policy: str) -> Path:
@@ -205,13 +209,14 @@ def json_object(parser: argparse.ArgumentParser, option: str, text: str) -> dict
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0])
     parser.add_argument("--policy", required=True, help=f"{', '.join(NAMED_POLICIES)} or a model .zip")
-    parser.add_argument("--env", help=f"env id (default: the model's env.json, else {DEFAULT_ENV_ID})")
+    parser.add_argument("--env", help="env id (default: the model's env.json; required for a named policy)")
     parser.add_argument("--env-kwargs", default="{}", help="JSON object of env kwargs")
     parser.add_argument("--policy-kwargs", default="{}",
                         help='JSON object of a named policy\'s arguments, e.g. \'{"omega": 1.0}\' for thesis')
     parser.add_argument("--episodes", type=int, required=True)
     parser.add_argument("--seed", type=int, required=True)
-    parser.add_argument("--out", help="output directory (default: runs/eval/<policy>)")
+    parser.add_argument("--out", help="output directory, new or empty "
+                        "(default: runs/eval/<policy>/<env>_seed<S>_<UTC time>)")
     parser.add_argument("--video", action="store_true", help="write a GIF of the first episode")
     args = parser.parse_args(argv)
     env_kwargs, policy_kwargs = (json_object(parser, name, text) for name, text in
@@ -221,8 +226,15 @@ def main(argv: list[str] | None = None) -> None:
     if args.policy not in NAMED_POLICIES and not Path(args.policy).is_file():
         parser.error(f"--policy: {args.policy!r} is neither one of {', '.join(NAMED_POLICIES)} "
                      "nor an existing model file")
+    try:
+        env_id, _ = resolve_env(args.policy, args.env, env_kwargs)
+    except ValueError as error:
+        parser.error(f"--env: {error}")
     label = args.policy if args.policy in NAMED_POLICIES else Path(args.policy).parent.name
-    out = Path(args.out) if args.out else Path("runs/eval") / label
+    stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
+    out = Path(args.out) if args.out else Path("runs/eval") / label / f"{env_id}_seed{args.seed}_{stamp}"
+    if out.exists() and any(out.iterdir()):
+        parser.error(f"--out: {out} already holds results; name a new or empty directory (runs never share one)")
     rows, summary = evaluate_policy_metrics(args.env, env_kwargs, args.policy, args.episodes, args.seed,
                                             video=out / "episode0.gif" if args.video else None,
                                             policy_kwargs=policy_kwargs)

@@ -260,6 +260,7 @@ def test_named_policy_kwargs_reach_the_policy_and_bad_ones_are_named():
     (["--policy", "missing/model.zip"], "nor an existing model file"),
     (["--policy", "zero", "--env-kwargs", "{bad json"], "--env-kwargs: invalid JSON"),
     (["--policy", "thesis", "--policy-kwargs", "[1]"], "--policy-kwargs: expected a JSON object"),
+    (["--policy", "thesis"], "--env: env: the named policy 'thesis' fits several envs"),
 ])
 def test_evaluate_cli_rejects_bad_input(argv, message, capsys):
     with pytest.raises(SystemExit):
@@ -316,3 +317,18 @@ def test_study_mean_curve_uses_the_timesteps_all_seeds_share():
     steps, returns = common_evaluations([coarse, fine])
     assert steps.tolist() == [10, 20, 30]
     assert returns.tolist() == [[1.0, 2.0, 3.0], [10.0, 20.0, 30.0]]
+
+
+def test_evaluate_never_guesses_the_env_and_never_reuses_an_output_directory(trained_run, tmp_path, capsys):
+    _, result = trained_run
+    model = tmp_path / "no_spec" / "model.zip"
+    model.parent.mkdir()
+    shutil.copy(result.out_dir / "model.zip", model)
+    with pytest.raises(ValueError, match="has no env.json"):
+        evaluate.evaluate_policy_metrics(None, None, str(model), episodes=1, seed=0)
+    (tmp_path / "used").mkdir()
+    (tmp_path / "used" / "summary.json").write_text("{}")
+    with pytest.raises(SystemExit):
+        evaluate.main(["--policy", "zero", "--env", "CiliaBotRate-v1", "--episodes", "1", "--seed", "0",
+                       "--out", str(tmp_path / "used")])
+    assert "already holds results" in capsys.readouterr().err
