@@ -33,7 +33,8 @@ from .train import make_env, read_env_spec, vecnormalize_path
 
 NAMED_POLICIES = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": RandomPolicy}
 METRICS = ("forward_speed", "distance", "actuation_work", "cost_of_transport", "mean_lag_deg",
-           "lag_spread_deg", "metachronal_order", "episode_seconds", "episode_return")
+           "lag_spread_deg", "metachronal_order", "wave_order", "turning_fraction", "episode_seconds",
+           "episode_return")
 
 
 class Predictor(Protocol):
@@ -109,6 +110,7 @@ def run_episode(env: gym.Env, policy: Predictor, seed: int, weight: float,
     """One deterministic episode from ``reset(seed=seed)``; appends rendered frames to ``frames``."""
     observation, info = env.reset(seed=seed)
     times, y_positions, step_work, lags = [info["time"]], [info["y_position"]], [], []
+    angles = [info["basal_angles"]]
     episode_return, terminated, truncated = 0.0, False, False
     if frames is not None:
         frames.append(env.render())
@@ -120,10 +122,12 @@ def run_episode(env: gym.Env, policy: Predictor, seed: int, weight: float,
         y_positions.append(info["y_position"])
         step_work.append(info["actuation_work"])
         lags.append(info["phase_lags_deg"])
+        angles.append(info["basal_angles"])
         if frames is not None:
             frames.append(env.render())
     reason = info.get("termination_reason", "time limit")  # the TimeLimit wrapper adds no reason
-    metrics = episode_metrics(times, y_positions, step_work, lags, weight, ended_early=reason != "time limit")
+    metrics = episode_metrics(times, y_positions, step_work, lags, weight, ended_early=reason != "time limit",
+                              basal_angles=angles)
     return {"seed": seed, **metrics, "episode_return": episode_return, "termination_reason": reason}
 
 

@@ -11,6 +11,8 @@ from numpy.typing import ArrayLike
 
 #: |distance| below which the cost of transport is reported as infinite [m].
 MIN_DISTANCE = 1e-9
+#: basal rate below which a leg counts as at rest over a control step [rad/s]
+MIN_TURNING_RATE = 0.05
 
 
 def _mean_resultant(angles_rad: np.ndarray, axis=None) -> np.ndarray:
@@ -57,6 +59,34 @@ def metachronal_order(phase_lags_rad: ArrayLike) -> float:
     return float(np.mean(np.abs(_mean_resultant(lags, axis=1))))
 
 
+def wave_order(time: ArrayLike, basal_angles_rad: ArrayLike, min_rate: float = MIN_TURNING_RATE) -> dict[str, float]:
+    """How steady a travelling wave the legs form, from basal angles ``(T+1, N)`` [rad] at
+    the instants ``time`` ``(T+1,)`` [s].
+
+    A leg turns over a step when its mean basal rate exceeds ``min_rate``. For each
+    neighbour pair k, z_k = (1/T) sum over the steps where both legs turn of exp(i lag_tk);
+    the wave order is |mean_k z_k|, the wave lag arg(mean_k z_k). It is 1 for a steady wave
+    of all legs turning with one common lag; 0 for a robot at rest, however its legs are
+    placed (the old :func:`metachronal_order` scores a standing robot by its initial lags);
+    about 1/sqrt(T (N-1)) for random motion. A synchronous gait is a wave of lag 0, so read
+    the order with the lag. Also returns the fraction of leg-steps that turn.
+    """
+    time = np.asarray(time, dtype=float)
+    psi = np.unwrap(np.asarray(basal_angles_rad, dtype=float), axis=0)
+    if psi.ndim != 2 or psi.shape[0] < 2 or psi.shape[1] < 2 or time.shape != (psi.shape[0],):
+        raise ValueError(f"wave_order: expected (T+1, N) basal angles with T >= 1, N >= 2 and (T+1,) times, "
+                         f"got {psi.shape} and {time.shape}")
+    rate = np.diff(psi, axis=0) / np.diff(time)[:, None]
+    turning = np.abs(rate) > min_rate
+    both = turning[:, :-1] & turning[:, 1:]
+    lag = psi[1:, :-1] - psi[1:, 1:]
+    per_pair = np.sum(np.where(both, np.exp(1j * lag), 0.0), axis=0) / len(rate)
+    resultant = np.mean(per_pair)
+    order = float(np.abs(resultant))
+    return {"wave_order": order, "wave_lag_deg": float(np.degrees(np.angle(resultant))) if order > 0 else float("nan"),
+            "turning_fraction": float(np.mean(turning))}
+
+
 def cost_of_transport(work: float, weight: float, distance: float) -> float:
     """Dimensionless cost of transport work / (weight |distance|).
 
@@ -77,6 +107,7 @@ def episode_metrics(
     phase_lags_deg: ArrayLike,
     weight: float,
     ended_early: bool,
+    basal_angles: ArrayLike | None = None,
 ) -> dict[str, float]:
     """Summary metrics of one episode.
 
@@ -87,6 +118,8 @@ def episode_metrics(
         phase_lags_deg: (T, N-1) neighbour phase lags after each step [deg].
         weight: total robot weight for the cost of transport [N].
         ended_early: whether the episode ended before its time limit.
+        basal_angles: (T+1, N) basal angles at the same instants as ``time`` [rad]; with
+            them the result also has :func:`wave_order`'s entries.
 
     Returns:
         ``forward_speed`` (distance / episode length) [m/s], ``distance`` [m],
@@ -114,4 +147,5 @@ def episode_metrics(
         "metachronal_order": metachronal_order(np.radians(lags)),
         "ended_early": float(bool(ended_early)),
         "episode_seconds": duration,
+        **(wave_order(time, basal_angles) if basal_angles is not None else {}),
     }

@@ -42,6 +42,35 @@ def test_circular_mean_across_the_wrap():
     assert metrics.circular_spread_deg([179.0, -179.0]) == pytest.approx(1.0, abs=1e-3)
 
 
+def synthetic_angles(kind, steps=400, legs=9, dt=0.05):
+    time = dt * np.arange(steps + 1)
+    rng = np.random.default_rng(0)
+    start = -np.radians(90.0) * np.arange(legs)  # the thesis' 90 degree lags
+    if kind == "rest":
+        return time, np.tile(start, (steps + 1, 1))
+    if kind == "synchronous":
+        return time, -0.5 * time[:, None] + np.zeros(legs)
+    if kind == "wave":
+        return time, start - 0.5 * time[:, None]
+    return time, start + np.cumsum(rng.normal(0.0, 1.0, (steps + 1, legs)), axis=0)  # random motion
+
+
+@pytest.mark.parametrize("kind, low, high, lag", [
+    ("rest", 0.0, 0.0, None), ("synchronous", 0.999, 1.0, 0.0), ("wave", 0.999, 1.0, 90.0), ("random", 0.0, 0.05, None),
+])
+def test_wave_order_tells_a_travelling_wave_from_rest_synchrony_and_noise(kind, low, high, lag):
+    time, angles = synthetic_angles(kind)
+    result = metrics.wave_order(time, angles)
+    assert low <= result["wave_order"] <= high
+    if lag is not None:
+        assert result["wave_lag_deg"] == pytest.approx(lag, abs=1e-6)
+    assert result["turning_fraction"] == (0.0 if kind == "rest" else pytest.approx(1.0, abs=0.05))
+    # the old order parameter scores the standing robot as a perfect wave
+    if kind == "rest":
+        lags = np.degrees(angles[1:, :-1] - angles[1:, 1:])
+        assert metrics.metachronal_order(np.radians(lags)) > 0.99
+
+
 def test_cost_of_transport():
     assert metrics.cost_of_transport(100.0, 10.0, 4.0) == pytest.approx(2.5)
     assert metrics.cost_of_transport(100.0, 10.0, -4.0) == pytest.approx(2.5)
@@ -231,6 +260,9 @@ def test_thesis_policy_evaluation_matches_a_direct_rollout():
     assert rows[0]["distance"] > 1.0 and rows[0]["ended_early"] == 0.0
     assert abs(summary["mean_lag_deg"]["mean"] - 90.0) < 3.0
     assert summary["metachronal_order"]["mean"] > 0.95
+    # the thesis gait is a travelling wave of every leg at about 90 degrees
+    assert summary["wave_order"]["mean"] > 0.95 and summary["turning_fraction"]["mean"] > 0.95
+    assert abs(rows[0]["wave_lag_deg"] - 90.0) < 3.0
 
 
 def test_evaluate_cli_writes_csv_json_and_gif(tmp_path):

@@ -79,7 +79,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
     dense-output points. A step that ends unhealthy earns 0. ``info`` holds
     ``reward_forward``, ``reward_ctrl``, ``forward_velocity``, ``actuation_work``,
     ``total_actuation_work``, ``distance_travelled``, ``x_position``, ``y_position``,
-    ``tip_contact``, ``phase_lags_deg``, ``max_abs_V``, ``max_local_stretch``,
+    ``tip_contact``, ``basal_angles`` [rad], ``phase_lags_deg``, ``max_abs_V``, ``max_local_stretch``,
     ``solver_steps``, ``solver_rejected`` (both cumulative over the episode),
     ``action_clipped``, ``time`` and, at the end, ``termination_reason``.
 
@@ -457,6 +457,7 @@ def step_info(env, body_q, angles, contact, max_abs_v, max_stretch, forward_velo
         "x_position": body_q[..., 0],
         "y_position": body_q[..., 1],
         "tip_contact": contact.astype(bool),
+        "basal_angles": angles,
         "phase_lags_deg": neighbour_phase_lags(angles),
         "max_abs_V": max_abs_v,
         "max_local_stretch": max_stretch,
