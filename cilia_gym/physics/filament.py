@@ -25,6 +25,22 @@ def add_bending(q, bending, bending_rigidity, force, dforce_dq, with_jacobian):
                 dforce_dq[i, j] -= bending_rigidity * bending[i, j]
 
 
+@njit(cache=True, inline="always")
+def slopes_and_curvatures(q, v, x_dofs, y_dofs, dphi, ddphi, e, p):
+    """(X', Y', X'', Y'') and their rates at quadrature point p of element e."""
+    xs = ys = xc = yc = xsd = ysd = xcd = ycd = 0.0
+    for k in range(4):
+        xs += dphi[p, k] * q[x_dofs[e, k]]
+        ys += dphi[p, k] * q[y_dofs[e, k]]
+        xc += ddphi[p, k] * q[x_dofs[e, k]]
+        yc += ddphi[p, k] * q[y_dofs[e, k]]
+        xsd += dphi[p, k] * v[x_dofs[e, k]]
+        ysd += dphi[p, k] * v[y_dofs[e, k]]
+        xcd += ddphi[p, k] * v[x_dofs[e, k]]
+        ycd += ddphi[p, k] * v[y_dofs[e, k]]
+    return xs, ys, xc, yc, xsd, ysd, xcd, ycd
+
+
 @njit(cache=True)
 def add_internal_damping(
     q, v, x_dofs, y_dofs, qp_weight, dphi, ddphi, bending_rigidity, internal_damping,
@@ -56,17 +72,7 @@ def add_internal_damping(
             dofs[k] = x_dofs[e, k]
             dofs[4 + k] = y_dofs[e, k]
         for p in range(points):
-            xs = ys = xc = yc = 0.0
-            xsd = ysd = xcd = ycd = 0.0
-            for k in range(4):
-                xs += dphi[p, k] * q[x_dofs[e, k]]
-                ys += dphi[p, k] * q[y_dofs[e, k]]
-                xc += ddphi[p, k] * q[x_dofs[e, k]]
-                yc += ddphi[p, k] * q[y_dofs[e, k]]
-                xsd += dphi[p, k] * v[x_dofs[e, k]]
-                ysd += dphi[p, k] * v[y_dofs[e, k]]
-                xcd += ddphi[p, k] * v[x_dofs[e, k]]
-                ycd += ddphi[p, k] * v[y_dofs[e, k]]
+            xs, ys, xc, yc, xsd, ysd, xcd, ycd = slopes_and_curvatures(q, v, x_dofs, y_dofs, dphi, ddphi, e, p)
             kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
             sigma_rate = xsd * xc + xs * xcd + ysd * yc + ys * ycd
             for k in range(4):
@@ -177,16 +183,7 @@ def internal_shear_power(q, v, x_dofs, y_dofs, qp_weight, dphi, ddphi, shear_res
         for p in range(qp_weight.shape[0]):
             if shear_resultant[e, p] == 0.0:
                 continue
-            xs = ys = xc = yc = xsd = ysd = xcd = ycd = 0.0
-            for k in range(4):
-                xs += dphi[p, k] * q[x_dofs[e, k]]
-                ys += dphi[p, k] * q[y_dofs[e, k]]
-                xc += ddphi[p, k] * q[x_dofs[e, k]]
-                yc += ddphi[p, k] * q[y_dofs[e, k]]
-                xsd += dphi[p, k] * v[x_dofs[e, k]]
-                ysd += dphi[p, k] * v[y_dofs[e, k]]
-                xcd += ddphi[p, k] * v[x_dofs[e, k]]
-                ycd += ddphi[p, k] * v[y_dofs[e, k]]
+            xs, ys, xc, yc, xsd, ysd, xcd, ycd = slopes_and_curvatures(q, v, x_dofs, y_dofs, dphi, ddphi, e, p)
             kappa_rate = xsd * yc + xs * ycd - ysd * xc - ys * xcd
             total += shear_resultant[e, p] * kappa_rate * qp_weight[p]
     return filament_spacing * total
