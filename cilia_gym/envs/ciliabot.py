@@ -149,7 +149,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
       own ``episode_seconds`` (no ``max_episode_steps`` in the registry); kwargs are
       checked at construction; ``deepcopy``/``pickle`` keep the episode; a native vector
       env (``gym.make_vec(..., vectorization_mode="vector_entry_point")``).
-    * v0: the thesis dynamics (no reaction, no internal damping), ``max_moment`` 50 N m,
+    * v0: the thesis dynamics (no reaction, no internal damping, the global penalty),
+      ``max_moment`` 50 N m, no stretch termination (``max_leg_stretch=inf``),
       ``max_episode_steps=400`` in the registry.
     """
 
