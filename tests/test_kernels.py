@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 import cilia_gym  # noqa: F401  (registers the environments)
-from cilia_gym.envs.kernels import actuation_power, control_inputs, observe_state
+from cilia_gym.envs.kernels import actuation_power, clipped_action, control_inputs, observe_state, phase_lags_deg
 from cilia_gym.scene import basal_angles, basal_rates, tip_positions
+from cilia_gym.simulate import neighbour_phase_lags
 
 
 def moving_env(env_id, **kwargs):
@@ -64,7 +65,7 @@ def test_shear_power_is_a_int_f_kappadot_per_leg():
 
 def test_the_observation_follows_observation_structure():
     env, y, _ = moving_env("CiliaBot-v1", include_tips=True, include_contacts=True)
-    observation, angles, contact, _, _ = observe_state(env.scene.model, env.layout, y)
+    observation, angles, _, contact, _, _ = observe_state(env.scene.model, env.layout, y)
     q_legs, v_legs, body_q, body_v = env.scene.legs_state(y)
     psi = basal_angles(q_legs)
     x_terr = env.scene.config.terrain.x
@@ -74,3 +75,18 @@ def test_the_observation_follows_observation_structure():
     np.testing.assert_allclose(observation, np.clip(expected, env.layout.observation_low, env.layout.observation_high),
                                rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(angles, psi)
+
+
+def test_phase_lags_match_the_numpy_helper_and_wrap_into_half_open_range():
+    angles = np.array([0.0, -np.pi / 2, 2.5, 0.1, -2.9, 3.0, -3.0])  # lags beyond +-180 deg too
+    np.testing.assert_allclose(phase_lags_deg(angles), neighbour_phase_lags(angles), rtol=0, atol=1e-12)
+    assert phase_lags_deg(np.array([np.pi, 0.0]))[0] == -180.0  # [-180, 180): +180 wraps to -180
+    assert phase_lags_deg(np.array([0.3])).shape == (0,)
+
+
+def test_clipped_action_clips_into_unit_box_and_counts():
+    action = np.array([-3.0, -1.0, 0.5, 1.0, 1.0 + 1e-12])
+    clipped, count = clipped_action(action)
+    np.testing.assert_array_equal(clipped, [-1.0, -1.0, 0.5, 1.0, 1.0])
+    assert count == 2
+    np.testing.assert_array_equal(action, [-3.0, -1.0, 0.5, 1.0, 1.0 + 1e-12])  # the caller's array is kept

@@ -16,7 +16,6 @@ from ..config import SceneConfig, load_config
 from ..fem import hermite_shape
 from ..radau import OK, STATUS_TEXT, RadauOptions
 from ..scene import Scene, build_scene, shear_resultant
-from ..simulate import neighbour_phase_lags
 from ..solver import SolverStats, announce_compilation, checked_inputs
 from .kernels import HEALTH_TEXT, HEALTHY, MOMENT, RATE, SHEAR, STATS_FIELDS, ControlLayout, observe_state, step_robot
 
@@ -301,7 +300,6 @@ class CiliaBotEnv(gym.Env, EzPickle):
                                     float(self.scene.config.solver.contact_tolerance), self.velocity_error_time,
                                     self.fixed_substeps)
         self._episode: dict[str, Any] | None = None
-        self._stats = np.zeros(STATS_FIELDS, dtype=np.int64)  # of the current episode, RadauStats order
         self._figure = None
 
     # -- episode state ------------------------------------------------------------------
@@ -316,12 +314,12 @@ class CiliaBotEnv(gym.Env, EzPickle):
         body_y = float(y0[self.scene.n_positions - 2])
         self._episode = {"t": float(t0), "y": np.ascontiguousarray(y0, dtype=float), "h_abs": float(step_size),
                          "start_y": body_y, "work": 0.0, "elapsed_steps": int(elapsed_steps),
-                         "solver_steps": 0, "solver_rejected": 0}
+                         "stats": np.zeros(STATS_FIELDS, dtype=np.int64)}  # RadauStats order
 
     @property
     def solver_stats(self) -> SolverStats:
         """The integrator's counts over the current episode."""
-        return SolverStats.from_row(self._stats)
+        return SolverStats.from_row(self._episode["stats"] if self._episode else np.zeros(STATS_FIELDS, dtype=np.int64))
 
     def get_state(self) -> dict:
         """Snapshot of the episode: ``reset(options=env.get_state())`` restores it exactly
@@ -333,7 +331,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
 
     def __getstate__(self):
         state = EzPickle.__getstate__(self)
-        state["episode"] = None if self._episode is None else {**self._episode, "y": self._episode["y"].copy()}
+        state["episode"] = None if self._episode is None else {
+            **self._episode, "y": self._episode["y"].copy(), "stats": self._episode["stats"].copy()}
         state["np_random_state"] = None if self._np_random is None else self._np_random.bit_generator.state
         return state
 
@@ -370,50 +369,49 @@ class CiliaBotEnv(gym.Env, EzPickle):
         else:
             y0, t0, step_size, elapsed = self.initial_state(), 0.0, 0.0, 0
         self._start_episode(y0, float(t0), float(step_size), elapsed)
-        self._stats[:] = 0
         announce_compilation(observe_state)
-        observation, angles, contact, max_abs_v, max_stretch = observe_state(self.scene.model, self.layout, self._episode["y"])
+        observation, angles, lags, contact, max_abs_v, max_stretch = observe_state(self.scene.model, self.layout,
+                                                                                  self._episode["y"])
         body_q = self._episode["y"][self.scene.n_positions - 3:self.scene.n_positions]
-        return observation.astype(np.float32), self._info(body_q, angles, contact, max_abs_v, max_stretch, 0.0, 0.0, 0)
+        return observation.astype(np.float32), self._info(body_q, angles, lags, contact, max_abs_v, max_stretch, 0.0,
+                                                          0.0, 0)
 
-    def _info(self, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work, clipped):
+    def _info(self, body_q, angles, lags, contact, max_abs_v, max_stretch, forward_velocity, work, clipped):
         e = self._episode
-        return step_info(self, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work, e["work"],
-                         e["start_y"], e["solver_steps"], e["solver_rejected"], clipped, e["t"])
+        stats = e["stats"]
+        return step_info(self, body_q, angles, lags, contact, max_abs_v, max_stretch, forward_velocity, work, e["work"],
+                         e["start_y"], int(stats[0]), int(stats[1] + stats[2] + stats[3]), clipped, e["t"])
 
-    def checked_action(self, action) -> tuple[np.ndarray, int]:
-        """(the action as float64 clipped into [-1, 1], the number of clipped entries);
+    def checked_action(self, action) -> np.ndarray:
+        """The action as a float64 array (clipped into [-1, 1] by the step kernel);
         ValueError for a wrong shape or non-finite values."""
         action = np.asarray(action, dtype=float)
         if action.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {action.shape}")
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action: expected finite values, got {action}")
-        clipped = int(np.count_nonzero(np.abs(action) > 1.0))
-        return np.clip(action, -1.0, 1.0), clipped
+        return action
 
     def step(self, action):
         if self._episode is None:
             raise RuntimeError("call reset() before step()")
-        action, clipped = self.checked_action(action)
+        action = self.checked_action(action)
         e = self._episode
         announce_compilation(step_robot)
         outcome = step_robot(self.scene.model, self._base_inputs, self.layout, self.options, e["t"], e["y"],
-                             e["h_abs"], action)
-        self._stats += outcome.stats
-        e["solver_steps"] += int(outcome.stats[0])
-        e["solver_rejected"] += int(outcome.stats[1] + outcome.stats[2] + outcome.stats[3])
+                             e["h_abs"], action, e["stats"])
         if outcome.status != OK:
             e["h_abs"] = 0.0
-            info = self._info(outcome.body_q, outcome.basal_angles, outcome.tip_contact, outcome.max_abs_V,
-                              outcome.max_stretch, 0.0, 0.0, clipped)
+            info = self._info(outcome.body_q, outcome.basal_angles, outcome.phase_lags_deg, outcome.tip_contact,
+                              outcome.max_abs_V, outcome.max_stretch, 0.0, 0.0, outcome.clipped)
             info["termination_reason"] = f"solver failure at t = {outcome.t:.6g} s: {STATUS_TEXT[outcome.status]}"
             return outcome.observation.astype(np.float32), 0.0, False, True, info
         e["t"], e["y"], e["h_abs"] = outcome.t, outcome.y, outcome.h_abs
         e["work"] += outcome.work
         e["elapsed_steps"] += 1
-        info = self._info(outcome.body_q, outcome.basal_angles, outcome.tip_contact, outcome.max_abs_V,
-                          outcome.max_stretch, outcome.forward_velocity, outcome.work, clipped)
+        info = self._info(outcome.body_q, outcome.basal_angles, outcome.phase_lags_deg, outcome.tip_contact,
+                          outcome.max_abs_V, outcome.max_stretch, outcome.forward_velocity, outcome.work,
+                          outcome.clipped)
         terminated = outcome.health != HEALTHY
         truncated = e["elapsed_steps"] >= self.episode_steps
         if terminated:
@@ -444,7 +442,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         self._figure = None
 
 
-def step_info(env, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work, total_work, start_y,
+def step_info(env, body_q, angles, lags, contact, max_abs_v, max_stretch, forward_velocity, work, total_work, start_y,
               solver_steps, solver_rejected, clipped, time) -> dict:
     """The ``info`` of a step, for one robot (scalars) or a batch (arrays with a leading
     robot axis)."""
@@ -459,7 +457,7 @@ def step_info(env, body_q, angles, contact, max_abs_v, max_stretch, forward_velo
         "y_position": body_q[..., 1],
         "tip_contact": contact.astype(bool),
         "basal_angles": angles,
-        "phase_lags_deg": neighbour_phase_lags(angles),
+        "phase_lags_deg": lags,
         "max_abs_V": max_abs_v,
         "max_local_stretch": max_stretch,
         "solver_steps": solver_steps,

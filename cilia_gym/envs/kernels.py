@@ -61,13 +61,14 @@ class StepOutcome(NamedTuple):
     t: float
     y: np.ndarray
     h_abs: float
-    stats: np.ndarray  # (STATS_FIELDS,) int64, the RadauStats of the step
+    clipped: int  # action entries outside [-1, 1] (clipped before use)
     observation: np.ndarray  # float64, clipped into the bounds
     reward: float
     forward_velocity: float
     work: float  # positive work of the actuators over the step [J]
     body_q: np.ndarray  # (3,)
     basal_angles: np.ndarray  # (N,)
+    phase_lags_deg: np.ndarray  # (N - 1,) psi_i - psi_{i+1} wrapped to [-180, 180)
     tip_contact: np.ndarray  # (N,) int8
     max_abs_V: float
     max_stretch: float
@@ -197,21 +198,45 @@ def body_health(model, layout, y, max_stretch):
 
 
 @njit(cache=True)
-def step_robot(model, base_inputs, layout, options, t, y, h_abs, action):
+def clipped_action(action):
+    """(the action clipped into [-1, 1], the number of entries that were outside)."""
+    clipped = np.empty_like(action)
+    count = 0
+    for i in range(action.shape[0]):
+        clipped[i] = min(max(action[i], -1.0), 1.0)
+        if clipped[i] != action[i]:
+            count += 1
+    return clipped, count
+
+
+@njit(cache=True)
+def phase_lags_deg(basal_angles):
+    """Neighbour phase lags psi_i - psi_{i+1} [deg], wrapped to [-180, 180) (as
+    :func:`cilia_gym.simulate.neighbour_phase_lags`)."""
+    lags = np.empty(basal_angles.shape[0] - 1)
+    for k in range(lags.shape[0]):
+        lags[k] = (np.degrees(basal_angles[k] - basal_angles[k + 1]) + 180.0) % 360.0 - 180.0
+    return lags
+
+
+@njit(cache=True)
+def step_robot(model, base_inputs, layout, options, t, y, h_abs, action, stats):
     """One control step of one robot from (t, y) with the integrator's proposed step size
-    ``h_abs``: a :class:`StepOutcome`. The action is taken as given (clipped and checked by
-    the caller)."""
+    ``h_abs``: a :class:`StepOutcome`. ``action`` (finite, checked by the caller) is
+    clipped into [-1, 1]; the step's RadauStats are added into ``stats``
+    ((STATS_FIELDS,) int64, e.g. the episode's counts)."""
+    action, clipped = clipped_action(action)
     inputs = control_inputs(base_inputs, layout, action)
     free, body, nq = state_sizes(model)
     samples = t + layout.sample_offsets
     samples[-1] = t + layout.control_dt
     progress = np.zeros(1)
     result = integrate_robot(model, inputs, t, y, t + layout.control_dt, samples, options, h_abs, progress)
-    stats = np.array([
-        result.stats.steps, result.stats.rejected_error, result.stats.rejected_newton, result.stats.rejected_event,
-        result.stats.rhs_evals, result.stats.jac_evals, result.stats.factorizations, result.stats.linear_solves,
-        result.stats.newton_iterations, result.stats.newton_failures, result.stats.event_switches,
-    ], dtype=np.int64)
+    counts = result.stats
+    for i, count in enumerate((counts.steps, counts.rejected_error, counts.rejected_newton, counts.rejected_event,
+                               counts.rhs_evals, counts.jac_evals, counts.factorizations, counts.linear_solves,
+                               counts.newton_iterations, counts.newton_failures, counts.event_switches)):
+        stats[i] += count
     legs = model.legs
     observation = np.zeros(layout.observation_low.shape[0])
     basal_angles = np.zeros(legs)
@@ -221,13 +246,14 @@ def step_robot(model, base_inputs, layout, options, t, y, h_abs, action):
     if result.status != OK:
         y_end = y  # the last finite state: the step's start
     observe(model, layout, y_end, observation, basal_angles, tip_contact)
+    lags = phase_lags_deg(basal_angles)
     max_abs_v, max_stretch = leg_measures(model, layout, y_end)
     if body == 3:
         for a in range(3):
             body_q[a] = y_end[legs * free + a]
     if result.status != OK:
-        return StepOutcome(result.status, result.t, y, result.h_abs, stats, observation, 0.0, 0.0, 0.0, body_q,
-                           basal_angles, tip_contact, max_abs_v, max_stretch, HEALTHY)
+        return StepOutcome(result.status, result.t, y, result.h_abs, clipped, observation, 0.0, 0.0, 0.0, body_q,
+                           basal_angles, lags, tip_contact, max_abs_v, max_stretch, HEALTHY)
     # trapezoidal rule over the dense-output samples
     work = 0.0
     previous = actuation_power(model, inputs, layout.action_mode, result.outputs[0])
@@ -243,24 +269,27 @@ def step_robot(model, base_inputs, layout, options, t, y, h_abs, action):
     health = body_health(model, layout, y_end, max_stretch)
     if health != HEALTHY:
         reward = 0.0  # a step that leaves the valid range earns nothing (no reward to hack)
-    return StepOutcome(OK, result.t, y_end, result.h_abs, stats, observation, reward, forward_velocity, work, body_q,
-                       basal_angles, tip_contact, max_abs_v, max_stretch, health)
+    return StepOutcome(OK, result.t, y_end, result.h_abs, clipped, observation, reward, forward_velocity, work, body_q,
+                       basal_angles, lags, tip_contact, max_abs_v, max_stretch, health)
 
 
 class BatchOutcome(NamedTuple):
-    """:class:`StepOutcome` of K robots, one row each (scalars as (K,) arrays)."""
+    """:class:`StepOutcome` of K robots, one row each (scalars as (K,) arrays), and each
+    robot's RadauStats of the step as a (K, STATS_FIELDS) row."""
 
     status: np.ndarray
     t: np.ndarray
     y: np.ndarray
     h_abs: np.ndarray
     stats: np.ndarray
+    clipped: np.ndarray
     observation: np.ndarray
     reward: np.ndarray
     forward_velocity: np.ndarray
     work: np.ndarray
     body_q: np.ndarray
     basal_angles: np.ndarray
+    phase_lags_deg: np.ndarray
     tip_contact: np.ndarray
     max_abs_V: np.ndarray
     max_stretch: np.ndarray
@@ -275,34 +304,37 @@ def step_batch(model, base_inputs, layout, options, t, y, h_abs, actions):
     legs = model.legs
     batch = BatchOutcome(
         np.zeros(count, dtype=np.int64), np.zeros(count), np.zeros((count, y.shape[1])), np.zeros(count),
-        np.zeros((count, STATS_FIELDS), dtype=np.int64), np.zeros((count, layout.observation_low.shape[0])),
-        np.zeros(count), np.zeros(count), np.zeros(count), np.zeros((count, 3)), np.zeros((count, legs)),
-        np.zeros((count, legs), dtype=np.int8), np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64),
+        np.zeros((count, STATS_FIELDS), dtype=np.int64), np.zeros(count, dtype=np.int64),
+        np.zeros((count, layout.observation_low.shape[0])), np.zeros(count), np.zeros(count), np.zeros(count),
+        np.zeros((count, 3)), np.zeros((count, legs)), np.zeros((count, legs - 1)), np.zeros((count, legs), dtype=np.int8),
+        np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64),
     )
     step_rows(model, base_inputs, layout, options, t, y, h_abs, actions, batch.status, batch.t, batch.y, batch.h_abs,
-              batch.stats, batch.observation, batch.reward, batch.forward_velocity, batch.work, batch.body_q,
-              batch.basal_angles, batch.tip_contact, batch.max_abs_V, batch.max_stretch, batch.health)
+              batch.stats, batch.clipped, batch.observation, batch.reward, batch.forward_velocity, batch.work,
+              batch.body_q, batch.basal_angles, batch.phase_lags_deg, batch.tip_contact, batch.max_abs_V,
+              batch.max_stretch, batch.health)
     return batch
 
 
 @njit(cache=True, parallel=True)
-def step_rows(model, base_inputs, layout, options, t, y, h_abs, actions, status, t_out, y_out, h_out, stats,
-              observation, reward, forward_velocity, work, body_q, basal_angles, tip_contact, max_abs_v,
+def step_rows(model, base_inputs, layout, options, t, y, h_abs, actions, status, t_out, y_out, h_out, stats, clipped,
+              observation, reward, forward_velocity, work, body_q, basal_angles, phase_lags, tip_contact, max_abs_v,
               max_stretch, health):
     """The parallel loop of :func:`step_batch`, writing into the fields of its outcome."""
     for r in prange(t.shape[0]):
-        outcome = step_robot(model, base_inputs, layout, options, t[r], y[r], h_abs[r], actions[r])
+        outcome = step_robot(model, base_inputs, layout, options, t[r], y[r], h_abs[r], actions[r], stats[r])
         status[r] = outcome.status
         t_out[r] = outcome.t
         y_out[r, :] = outcome.y
         h_out[r] = outcome.h_abs
-        stats[r, :] = outcome.stats
+        clipped[r] = outcome.clipped
         observation[r, :] = outcome.observation
         reward[r] = outcome.reward
         forward_velocity[r] = outcome.forward_velocity
         work[r] = outcome.work
         body_q[r, :] = outcome.body_q
         basal_angles[r, :] = outcome.basal_angles
+        phase_lags[r, :] = outcome.phase_lags_deg
         tip_contact[r, :] = outcome.tip_contact
         max_abs_v[r] = outcome.max_abs_V
         max_stretch[r] = outcome.max_stretch
@@ -311,13 +343,14 @@ def step_rows(model, base_inputs, layout, options, t, y, h_abs, actions, status,
 
 @njit(cache=True)
 def observe_state(model, layout, y):
-    """(observation, basal angles, contact flags, max |V|, max stretch) of a state (reset)."""
+    """(observation, basal angles, phase lags, contact flags, max |V|, max stretch) of a
+    state (reset)."""
     observation = np.zeros(layout.observation_low.shape[0])
     basal_angles = np.zeros(model.legs)
     tip_contact = np.zeros(model.legs, dtype=np.int8)
     observe(model, layout, y, observation, basal_angles, tip_contact)
     max_abs_v, max_stretch = leg_measures(model, layout, y)
-    return observation, basal_angles, tip_contact, max_abs_v, max_stretch
+    return observation, basal_angles, phase_lags_deg(basal_angles), tip_contact, max_abs_v, max_stretch
 
 
 __all__ = ["ControlLayout", "StepOutcome", "BatchOutcome", "step_robot", "step_batch", "observe_state",

@@ -85,15 +85,15 @@ class CiliaBotVectorEnv(VectorEnv):
         observed = [self._reset_robot(i, s) for i, s in enumerate(seeds)]
         self._started = True
         observation = np.array([o[0] for o in observed], dtype=np.float32)
-        infos = self._infos(np.array([self._y[i, self.env.scene.n_positions - 3:self.env.scene.n_positions]
-                                      for i in range(self.num_envs)]),
-                            np.array([o[1] for o in observed]), np.array([o[2] for o in observed]),
-                            np.array([o[3] for o in observed]), np.array([o[4] for o in observed]),
-                            np.zeros(self.num_envs), np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=np.int64))
+        angles, lags, contact, max_abs_v, max_stretch = (np.array([o[j] for o in observed]) for j in range(1, 6))
+        body_q = self._y[:, self.env.scene.n_positions - 3:self.env.scene.n_positions].copy()
+        zeros = np.zeros(self.num_envs)
+        infos = self._infos(body_q, angles, lags, contact, max_abs_v, max_stretch, zeros, zeros,
+                            np.zeros(self.num_envs, dtype=np.int64))
         return observation, infos
 
-    def _infos(self, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work, clipped) -> dict:
-        info = step_info(self.env, body_q, angles, contact, max_abs_v, max_stretch, forward_velocity, work,
+    def _infos(self, body_q, angles, lags, contact, max_abs_v, max_stretch, forward_velocity, work, clipped) -> dict:
+        info = step_info(self.env, body_q, angles, lags, contact, max_abs_v, max_stretch, forward_velocity, work,
                          self._work.copy(), self._start_y, self._solver_steps.copy(), self._solver_rejected.copy(),
                          clipped, self._t.copy())
         mask = np.ones(self.num_envs, dtype=bool)
@@ -109,8 +109,7 @@ class CiliaBotVectorEnv(VectorEnv):
         if not np.all(np.isfinite(actions)):
             raise ValueError("actions: expected finite values, got non-finite entries in rows "
                              f"{np.flatnonzero(~np.all(np.isfinite(actions), axis=1)).tolist()}")
-        clipped = np.count_nonzero(np.abs(actions) > 1.0, axis=1)
-        actions = np.ascontiguousarray(np.clip(actions, -1.0, 1.0))
+        actions = np.ascontiguousarray(actions)
         announce_compilation(step_batch)
         env = self.env
         batch = step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t, self._y, self._h, actions)
@@ -128,8 +127,8 @@ class CiliaBotVectorEnv(VectorEnv):
         rewards = np.where(ok, batch.reward, 0.0)
         terminated = ok & (batch.health != HEALTHY)
         truncated = failed | (ok & ~terminated & (self._elapsed >= env.episode_steps))
-        infos = self._infos(batch.body_q, batch.basal_angles, batch.tip_contact, batch.max_abs_V, batch.max_stretch,
-                            forward_velocity, work, clipped)
+        infos = self._infos(batch.body_q, batch.basal_angles, batch.phase_lags_deg, batch.tip_contact, batch.max_abs_V,
+                            batch.max_stretch, forward_velocity, work, batch.clipped)
         reasons = np.full(self.num_envs, None, dtype=object)
         for i in np.flatnonzero(terminated | truncated):
             if failed[i]:
