@@ -24,6 +24,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import yaml
 
 from .evaluate import evaluate_policy_metrics
 from .metrics import circular_mean_deg, circular_spread_deg
@@ -35,38 +36,43 @@ RUN_FILES = ("model.zip", "vecnormalize.pkl", "env.json", "train_summary.json", 
 GIF_FRAME_SECONDS = 0.2  # simulated time between GIF frames
 
 
+CONFIG = ROOT.parent / "configs" / "agents" / "ppo.yml"
+
+
 @dataclass(frozen=True)
 class Study:
     env_id: str
     env_kwargs: dict[str, Any]
     question: str
-    #: envs of the "thesis" rows (default: the study's env); the rate-mode env gives the
-    #: thesis gait where the study's action space has a weaker or no thesis controller
-    thesis_envs: tuple[tuple[str, dict[str, Any]], ...] | None = None
+    #: envs of the "thesis" rows: the study's env where it has a thesis controller, and the
+    #: rate-mode env of the same version where the study's actions are not target rates
+    #: (there the thesis controller is the continuous P-law, see ThesisPolicy)
+    thesis_envs: tuple[tuple[str, dict[str, Any]], ...]
     named: tuple[str, ...] = field(default=("thesis", "zero", "random"))
 
 
-RATE = "CiliaBotRate-v0"
-#: the moment study's env, as in configs/agents/ppo_full_moment.yaml (fast integrator option)
-MOMENT = ("CiliaBot-v0", {"velocity_error_time": 1.0, "max_moment": 10.0})
-STUDIES = {
-    "ppo_full_moment": Study(*MOMENT, "all 9 legs actuated by base moments (+-10 N m)",
-                             thesis_envs=(MOMENT, (RATE, {}))),
-    "ppo_full_rate": Study(RATE, {}, "all 9 legs actuated (target basal rates, P-law servo)"),
-    "ppo_full_rate_sde": Study(RATE, {}, "as ppo_full_rate, PPO with state-dependent exploration (gSDE)"),
-    "ppo_full_rate_dt025": Study(RATE, {"control_dt": 0.25}, "as ppo_full_rate, control period 0.25 s"),
-    "ppo_reduced3_rate": Study(RATE, {"actuated_legs": 3},
-                               "only legs 1, 5, 9 actuated, the other six passive on the basal springs"),
-    "ppo_reduced3_rate_dt025": Study(RATE, {"actuated_legs": 3, "control_dt": 0.25},
-                                     "as ppo_reduced3_rate, control period 0.25 s"),
-    "ppo_reduced5_rate": Study(RATE, {"actuated_legs": 5},
-                               "legs 1, 3, 5, 7, 9 actuated, the other four passive on the basal springs"),
-    "ppo_energy_rate": Study(RATE, {"ctrl_cost_weight": 0.01},
-                             "all 9 legs, reward = speed - 0.01 x actuation power"),
-    # the fast integrator setting, as in configs/agents/ppo_shear.yaml
-    "ppo_shear": Study("CiliaBotShear-v0", {"velocity_error_time": 1.0},
-                       "internal shear densities only, no base moments", thesis_envs=((RATE, {}),)),
-}
+def thesis_envs(env_id: str, env_kwargs: dict[str, Any]) -> tuple[tuple[str, dict[str, Any]], ...]:
+    kwargs = {**gym.spec(env_id).kwargs, **env_kwargs}
+    if kwargs["action_mode"] == "rate":
+        return ((env_id, env_kwargs),)
+    rate_env = (f"CiliaBotRate-{env_id.rsplit('-', 1)[1]}",
+                {"actuated_legs": kwargs["actuated_legs"]} if kwargs.get("actuated_legs") else {})
+    return ((rate_env,) if kwargs["action_mode"] == "shear" else ((env_id, env_kwargs), rate_env))
+
+
+def load_studies(config: Path = CONFIG) -> dict[str, Study]:
+    """Every study of the agents' hyperparameter file, with the env (id and kwargs) it trains on."""
+    from .train import load_hyperparams
+
+    names = [key for key in yaml.safe_load(config.read_text()) if not str(key).startswith("_")]
+    studies = {}
+    for name in names:
+        hp = load_hyperparams(config, name)
+        studies[name] = Study(hp.env_id, hp.env_kwargs, hp.description, thesis_envs(hp.env_id, hp.env_kwargs))
+    return studies
+
+
+STUDIES = load_studies()
 COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("distance", "distance [m]", ".2f"),
            ("actuation_work", "work [J]", ".0f"), ("cost_of_transport", "CoT", ".2f"),
            ("mean_lag_deg", "mean lag [deg]", ".1f"), ("lag_spread_deg", "lag spread [deg]", ".1f"),
@@ -190,7 +196,7 @@ def run_study(study: str, episodes: int, seed: int) -> str:
             cells.append(f"{mean_over_seeds(key, values):{spec}} ± {spread_over_seeds(key, values):{spec}}")
         lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
     for policy in definition.named:
-        envs = (definition.thesis_envs or ((env_id, env_kwargs),)) if policy == "thesis" else ((env_id, env_kwargs),)
+        envs = definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),)
         for on_env in envs:
             _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
             add_row(policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})", summary)
@@ -215,6 +221,7 @@ def run_study(study: str, episodes: int, seed: int) -> str:
 
 #: (actuated legs, spring constant alpha = beta [N/m]) of the spring-stiffness study
 SPRING_CASES = [(k, stiffness) for k in (3, 5, 9) for stiffness in (50.0, 500.0, 5000.0)]
+SPRING_ENV = "CiliaBotRate-v0"
 
 
 def spring_study(episodes: int, seed: int) -> str:
@@ -223,12 +230,12 @@ def spring_study(episodes: int, seed: int) -> str:
     together: how much coordination do the springs carry? ``agents/results/springs.md``."""
     header = "| actuated legs | alpha = beta [N/m] | " + " | ".join(label for _, label, _ in COLUMNS) + " | ended early |"
     lines = ["## Basal spring stiffness: the thesis controller on k of 9 legs", "",
-             f"`{RATE}` with `actuated_legs` = k and `config_overrides` = {{springs.alpha, springs.beta}}, "
+             f"`{SPRING_ENV}` with `actuated_legs` = k and `config_overrides` = {{springs.alpha, springs.beta}}, "
              f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
              "|" + "---|" * (len(COLUMNS) + 3)]
     for legs, stiffness in SPRING_CASES:
         env_kwargs = {"actuated_legs": legs, "config_overrides": {"springs.alpha": stiffness, "springs.beta": stiffness}}
-        _, summary = evaluate_policy_metrics(RATE, env_kwargs, "thesis", episodes, seed)
+        _, summary = evaluate_policy_metrics(SPRING_ENV, env_kwargs, "thesis", episodes, seed)
         lines.append(f"| {legs} | {stiffness:g} | {metric_cells(summary)} | {summary['fraction_ended_early']:.2f} |")
         print(lines[-1], flush=True)
     text = "\n".join(lines) + "\n"

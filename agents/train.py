@@ -1,22 +1,26 @@
-"""Train PPO on a CiliaBot env from an rl-zoo3-format hyperparameter file.
+"""Train PPO on a CiliaBot env from an rl-zoo3-style hyperparameter file.
 
-    python -m agents.train --config configs/agents/ppo_full_rate.yaml --seed 0 [--timesteps T]
-        [--out DIR] [--resume DIR/checkpoints/ppo_N_steps.zip] [--n-envs K]
+    python -m agents.train --config configs/agents/ppo.yml --study v1_ppo_full_rate --seed 0
+        [--timesteps T] [--out DIR] [--resume DIR/checkpoints/ppo_N_steps.zip] [--n-envs K]
 
-The YAML file follows rl-zoo3 (``hyperparams/ppo.yml``): the top-level key is the env id,
-under it ``n_envs``, ``n_timesteps``, ``normalize`` (bool, or a string/dict of VecNormalize
-kwargs), ``env_kwargs``, ``monitor_kwargs``, ``policy_kwargs`` (a string such as
-``"dict(net_arch=dict(pi=[64], vf=[64]))"``, evaluated with ``nn``/``th`` = torch.nn/torch
-in scope), ``lin_<x>`` schedules for ``learning_rate``/``clip_range``/``clip_range_vf``;
-every other key goes to ``PPO(...)``. ``python -m rl_zoo3.train --algo ppo --env <id>
---gym-packages cilia_gym -conf <file>`` reads the same files.
+The YAML file follows rl-zoo3 (``hyperparams/ppo.yml``, YAML anchors for shared defaults):
+each top-level entry is a study with its ``env`` id (or, as in rl-zoo3, an entry whose key
+is the env id), ``description``, ``n_envs``, ``n_timesteps``, ``normalize`` (bool, or a
+string/dict of VecNormalize kwargs), ``env_kwargs``, ``monitor_kwargs``, ``policy_kwargs``
+(a string such as ``"dict(net_arch=dict(pi=[64], vf=[64]))"``, evaluated with
+``nn``/``th`` = torch.nn/torch in scope), ``lin_<x>`` schedules for
+``learning_rate``/``clip_range``/``clip_range_vf``; every other key goes to ``PPO(...)``.
+Entries whose key starts with ``_`` are templates for anchors, not studies.
 
 Ids with a native vector env (the ``-v1`` ids) train on it: ``n_envs`` robots in one
 process, stepped in parallel over the cores (:class:`cilia_gym.envs.CiliaBotVecEnv`); the
 others on SB3's ``SubprocVecEnv``.
 
-DIR gets ``model.zip``, ``vecnormalize.pkl``, ``env.json`` (env id and kwargs),
-``train_summary.json`` (with the git commit and package versions), ``monitor/`` (training episodes), ``eval_monitor/``, ``eval/``
+DIR (default ``runs/agents/<study>_seed<S>``) gets ``model.zip``, ``vecnormalize.pkl``,
+``env.json`` (env id and kwargs), ``config.yml`` (the study's entry with the anchors
+resolved and the env named: ``load_hyperparams`` reads it back), ``args.yml`` (this call's
+arguments), ``train_summary.json`` (with the git
+commit and package versions), ``monitor/`` (training episodes), ``eval_monitor/``, ``eval/``
 (EvalCallback results), ``best/`` (best model and its VecNormalize stats),
 ``checkpoints/`` and ``logs/`` (progress.csv, plus TensorBoard events when installed).
 A run resumed into the directory of the run it continues keeps that run's evaluations up to
@@ -63,9 +67,10 @@ PPO_PARAMETERS = set(inspect.signature(PPO.__init__).parameters) - {"self", "env
 
 @dataclass
 class Hyperparams:
-    """One env's entry of an rl-zoo3 hyperparameter file, split the way rl-zoo3 splits it."""
+    """One study's entry of a hyperparameter file, split the way rl-zoo3 splits it."""
 
     source: Path
+    study: str  # the entry's key
     env_id: str
     n_envs: int
     n_timesteps: int
@@ -73,7 +78,8 @@ class Hyperparams:
     env_kwargs: dict[str, Any]
     monitor_kwargs: dict[str, Any]
     model_kwargs: dict[str, Any]  # PPO(...) arguments, schedules and policy_kwargs built
-    raw: dict[str, Any] = field(repr=False)  # the entry as written in the file
+    raw: dict[str, Any] = field(repr=False)  # the entry as written in the file (anchors merged)
+    description: str = ""
 
 
 @dataclass
@@ -105,22 +111,26 @@ def _schedule(value: Any, key: str, source: Path) -> Any:
                      "(YAML reads 3e-4 as a string: write !!float 3e-4 or 3.0e-4)")
 
 
-def load_hyperparams(path: str | Path, env_id: str | None = None) -> Hyperparams:
-    """Read the entry of ``env_id`` (default: the file's only entry) from a hyperparameter file."""
+def load_hyperparams(path: str | Path, study: str | None = None) -> Hyperparams:
+    """Read the entry ``study`` (default: the file's only entry) from a hyperparameter file."""
     source = Path(path)
     if not source.is_file():
         raise FileNotFoundError(f"hyperparameter file not found: {source}")
     document = yaml.safe_load(source.read_text())
     if not isinstance(document, dict) or not document:
-        raise ValueError(f"{source}: expected a mapping from env ids to hyperparameters")
-    if env_id is None:
-        if len(document) != 1:
-            raise ValueError(f"{source}: holds several envs ({', '.join(document)}); choose one with --env")
-        env_id = next(iter(document))
-    if env_id not in document:
-        raise ValueError(f"{source}: no entry for env {env_id!r}; entries: {', '.join(document)}")
-    raw = dict(document[env_id] or {})
+        raise ValueError(f"{source}: expected a mapping from study names (or env ids) to hyperparameters")
+    entries = {key: value for key, value in document.items() if not str(key).startswith("_")}
+    if study is None:
+        if len(entries) != 1:
+            raise ValueError(f"{source}: holds several studies ({', '.join(entries)}); choose one with --study")
+        study = next(iter(entries))
+    if study not in entries:
+        raise ValueError(f"{source}: no study {study!r}; studies: {', '.join(entries)}")
+    raw = dict(entries[study] or {})
+    env_id = raw.get("env", study)
     entry = dict(raw)
+    entry.pop("env", None)
+    description = str(entry.pop("description", ""))
     unsupported = [key for key in UNSUPPORTED_ZOO_KEYS if key in entry]
     if unsupported:
         raise ValueError(f"{source}: {', '.join(unsupported)}: not supported by agents.train (use rl_zoo3)")
@@ -146,8 +156,8 @@ def load_hyperparams(path: str | Path, env_id: str | None = None) -> Hyperparams
     if unknown:
         raise ValueError(f"{source}: {env_id}: unknown PPO hyperparameters: {', '.join(unknown)}")
     entry.setdefault("device", "cpu")
-    return Hyperparams(source, env_id, n_envs, n_timesteps, normalize_kwargs, env_kwargs, dict(monitor_kwargs),
-                       entry, raw)
+    return Hyperparams(source, study if "env" in raw else source.stem, env_id, n_envs, n_timesteps, normalize_kwargs,
+                       env_kwargs, dict(monitor_kwargs), entry, raw, description)
 
 
 def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
@@ -308,9 +318,16 @@ def train(
     hp = config if isinstance(config, Hyperparams) else load_hyperparams(config)
     n_envs = n_envs or hp.n_envs
     total_timesteps = int(timesteps or hp.n_timesteps)
-    out_dir = Path(out) if out is not None else RUNS_DIR / f"{hp.source.stem}_seed{seed}"
+    out_dir = Path(out) if out is not None else RUNS_DIR / f"{hp.study}_seed{seed}"
     (out_dir / "best").mkdir(parents=True, exist_ok=True)
     (out_dir / ENV_SPEC_FILE).write_text(json.dumps({"env_id": hp.env_id, "env_kwargs": hp.env_kwargs}, indent=2))
+    # the entry with its env named, so that load_hyperparams(config.yml) rebuilds this run's hyperparameters
+    (out_dir / "config.yml").write_text(yaml.safe_dump({hp.study: {"env": hp.env_id, **hp.raw}}, sort_keys=False))
+    arguments = {"config": str(hp.source), "study": hp.study, "seed": seed, "timesteps": timesteps,
+                 "out": str(out_dir), "resume": None if resume is None else str(resume), "n_envs": n_envs,
+                 "eval_freq": eval_freq, "eval_episodes": eval_episodes, "checkpoint_freq": checkpoint_freq}
+    (out_dir / ("args.yml" if resume is None else f"args_resumed_{time.strftime('%Y%m%d_%H%M%S')}.yml")).write_text(
+        yaml.safe_dump(arguments, sort_keys=False))
 
     if resume is not None:
         if not Path(resume).is_file():
@@ -377,7 +394,7 @@ def train(
     if hp.normalize_kwargs is not None:
         train_env.save(str(out_dir / "vecnormalize.pkl"))
     summary = {
-        "config": str(hp.source), "env_id": hp.env_id, "env_kwargs": hp.env_kwargs, "hyperparams": hp.raw,
+        "config": str(hp.source), "study": hp.study, "env_id": hp.env_id, "env_kwargs": hp.env_kwargs, "hyperparams": hp.raw,
         "seed": seed, "n_envs": n_envs, "resumed_from": str(resume) if resume is not None else None,
         "start_timesteps": start_timesteps, "num_timesteps": model.num_timesteps,
         # from timestep 0 when the earlier run's time is known, else this segment's only
@@ -398,11 +415,12 @@ def train(
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0])
-    parser.add_argument("--config", required=True, help="rl-zoo3-format YAML, e.g. configs/agents/ppo_full_rate.yaml")
-    parser.add_argument("--env", help="env entry of the YAML (default: its only entry)")
+    parser.add_argument("--config", required=True, help="hyperparameter YAML, e.g. configs/agents/ppo.yml")
+    parser.add_argument("--study", "--env", dest="study",
+                        help="entry of the YAML: a study name, or an env id in rl-zoo3 files (default: its only entry)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--timesteps", type=int, help="total timesteps (default: n_timesteps of the YAML)")
-    parser.add_argument("--out", help=f"output directory (default: {RUNS_DIR}/<config>_seed<S>)")
+    parser.add_argument("--out", help=f"output directory (default: {RUNS_DIR}/<study>_seed<S>)")
     parser.add_argument("--resume", help="checkpoint .zip to continue from (its VecNormalize .pkl beside it)")
     parser.add_argument("--n-envs", type=int, help="parallel envs (default: n_envs of the YAML)")
     parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evaluations")
@@ -410,7 +428,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--checkpoint-freq", type=int, default=10000, help="env steps between checkpoints")
     args = parser.parse_args(argv)
     try:
-        hp = load_hyperparams(args.config, args.env)
+        hp = load_hyperparams(args.config, args.study)
     except (FileNotFoundError, ValueError) as error:
         parser.error(f"--config: {error}")
     if args.resume is not None and not Path(args.resume).is_file():

@@ -15,8 +15,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from agents import evaluate, metrics, study, train
 from cilia_gym.policies import ThesisPolicy
 
-AGENT_CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "agents"
-AGENT_CONFIGS = sorted(AGENT_CONFIG_DIR.glob("*.yaml"))
+AGENT_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "ppo.yml"
 
 
 # -- metrics -------------------------------------------------------------------------------
@@ -102,35 +101,60 @@ def test_agent_configs_build_the_intended_ppo_models():
         "ppo_energy_rate": ("CiliaBotRate-v0", 9), "ppo_shear": ("CiliaBotShear-v0", 27),
         "ppo_reduced5_rate": ("CiliaBotRate-v0", 5), "ppo_full_rate_sde": ("CiliaBotRate-v0", 9),
         "ppo_full_rate_dt025": ("CiliaBotRate-v0", 9), "ppo_reduced3_rate_dt025": ("CiliaBotRate-v0", 3),
+        "v1_ppo_full_rate": ("CiliaBotRate-v1", 9),
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
-    rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95)}
-    assert sorted(path.stem for path in AGENT_CONFIGS) == sorted(expected)
-    for path in AGENT_CONFIGS:
-        hp = train.load_hyperparams(path)
+    rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
+               "v1_ppo_full_rate": (128, 256, 0.99)}
+    assert sorted(study.STUDIES) == sorted(expected)
+    for name in expected:
+        hp = train.load_hyperparams(AGENT_CONFIG, name)
+        assert hp.study == name and hp.description
         env = DummyVecEnv([lambda hp=hp: train.make_env(hp.env_id, **hp.env_kwargs)])
         model = PPO(env=env, **hp.model_kwargs)
-        assert (hp.env_id, env.action_space.shape[0]) == expected[path.stem], path.name
-        n_steps, batch_size, gamma = rollout.get(path.stem, (512, 128, 0.99))
-        assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (2, n_steps, batch_size, 10)
+        assert (hp.env_id, env.action_space.shape[0]) == expected[name], name
+        n_steps, batch_size, gamma = rollout.get(name, (512, 128, 0.99))
+        n_envs = 16 if name.startswith("v1_") else 2
+        assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (n_envs, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
-        assert model.use_sde == (path.stem == "ppo_full_rate_sde"), path.name
+        assert model.use_sde == (name == "ppo_full_rate_sde"), name
         assert np.allclose(model.policy.log_std.detach().numpy(), -2.0 if model.use_sde else -1.0)
         assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
         env.close()
     for name in ("ppo_full_moment", "ppo_reduced3_moment", "ppo_shear"):  # the fast setting, as documented
-        assert train.load_hyperparams(AGENT_CONFIG_DIR / f"{name}.yaml").env_kwargs["velocity_error_time"] == 1.0
+        assert train.load_hyperparams(AGENT_CONFIG, name).env_kwargs["velocity_error_time"] == 1.0
     for name, definition in study.STUDIES.items():  # the study evaluates on the env it trained on
-        hp = train.load_hyperparams(AGENT_CONFIG_DIR / f"{name}.yaml")
-        assert (definition.env_id, definition.env_kwargs) == (hp.env_id, hp.env_kwargs), name
-    energy = train.load_hyperparams(AGENT_CONFIG_DIR / "ppo_energy_rate.yaml")
+        hp = train.load_hyperparams(AGENT_CONFIG, name)
+        assert (definition.env_id, definition.env_kwargs, definition.question) == (hp.env_id, hp.env_kwargs,
+                                                                                   hp.description), name
+    energy = train.load_hyperparams(AGENT_CONFIG, "ppo_energy_rate")
     assert 0.005 <= energy.env_kwargs["ctrl_cost_weight"] <= 0.01
 
 
-def test_v1_configs_build_ppo_on_the_native_vector_env(tmp_path):
-    configs = sorted((AGENT_CONFIG_DIR / "v1").glob("*.yaml"))
-    assert [path.stem for path in configs] == ["ppo_full_rate"]
-    hp = train.load_hyperparams(configs[0])
+def test_a_study_entry_overrides_its_anchor_and_templates_are_not_studies(tmp_path):
+    config = tmp_path / "studies.yml"
+    config.write_text("_base: &base\n  n_timesteps: 10\n  policy: MlpPolicy\n  n_steps: 64\n"
+                      "short:\n  <<: *base\n  env: CiliaBotRate-v1\n  n_steps: 32\n"
+                      "long:\n  <<: *base\n  env: CiliaBotRate-v0\n")
+    short = train.load_hyperparams(config, "short")
+    assert (short.study, short.env_id, short.model_kwargs["n_steps"], short.n_timesteps) == ("short", "CiliaBotRate-v1",
+                                                                                             32, 10)
+    assert train.load_hyperparams(config, "long").model_kwargs["n_steps"] == 64
+    with pytest.raises(ValueError, match="several studies \\(short, long\\)"):
+        train.load_hyperparams(config)
+    with pytest.raises(ValueError, match="no study '_base'"):
+        train.load_hyperparams(config, "_base")
+
+
+def test_thesis_rows_run_where_the_thesis_controller_is_defined():
+    assert study.thesis_envs("CiliaBotRate-v1", {"actuated_legs": 3}) == (("CiliaBotRate-v1", {"actuated_legs": 3}),)
+    assert study.thesis_envs("CiliaBotReduced-v1", {}) == (("CiliaBotReduced-v1", {}),
+                                                          ("CiliaBotRate-v1", {"actuated_legs": 3}))
+    assert study.thesis_envs("CiliaBotShear-v0", {}) == (("CiliaBotRate-v0", {}),)
+
+
+def test_v1_study_trains_on_the_native_vector_env(tmp_path):
+    hp = train.load_hyperparams(AGENT_CONFIG, "v1_ppo_full_rate")
     assert (hp.env_id, hp.n_envs, hp.n_timesteps) == ("CiliaBotRate-v1", 16, 1_000_000)
     venv = train._vec_env(hp, 2, 0, tmp_path / "monitor", append=False)
     model = PPO(env=venv, **hp.model_kwargs)
@@ -203,6 +227,12 @@ def test_v1_ids_train_on_the_native_vector_env_and_record_the_run(tmp_path):
     result = train.train(config, seed=0, out=tmp_path / "run", eval_freq=64, eval_episodes=1, checkpoint_freq=64)
     assert result.num_timesteps == 128
     summary = json.loads((result.out_dir / "train_summary.json").read_text())
+    recorded = train.load_hyperparams(result.out_dir / "config.yml")  # the run's config rebuilds its hyperparameters
+    assert (recorded.study, recorded.env_id, recorded.env_kwargs) == ("tiny_v1", "CiliaBotRate-v1",
+                                                                      {"episode_seconds": 1.0})
+    assert {k: v for k, v in recorded.raw.items() if k != "env"} == train.load_hyperparams(config).raw
+    arguments = yaml.safe_load((result.out_dir / "args.yml").read_text())
+    assert (arguments["seed"], arguments["eval_freq"], arguments["resume"]) == (0, 64, None)
     assert summary["vec_env"] == "CiliaBotVecEnv" and summary["env_id"] == "CiliaBotRate-v1"
     assert summary["versions"]["gymnasium"] == gym.__version__ and "git_commit" in summary
     monitor = (result.out_dir / "monitor" / "vec.monitor.csv").read_text().splitlines()

@@ -1,0 +1,121 @@
+# PPO hyperparameters of every study, in the style of rl-zoo3's hyperparams/ppo.yml: shared
+# defaults as YAML anchors (`<<: *name` merges them; a key written after it overrides),
+# one entry per study. Keys starting with "_" are templates, not studies.
+#
+#   python -m agents.train --config configs/agents/ppo.yml --study v1_ppo_full_rate --seed 0
+#
+# Each entry names its env (`env:`); `description` says what the study asks; every other key
+# is rl-zoo3's (n_envs, n_timesteps, normalize, env_kwargs, policy_kwargs, ... -> PPO(...)).
+# Every run writes the resolved entry (config.yml), its arguments (args.yml) and
+# train_summary.json (git commit, package versions) into its output directory.
+
+_ppo: &ppo
+  policy: 'MlpPolicy'
+  normalize: true
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  # log_std_init=-1 (action std 0.37): with std 1 the actions mostly saturate at +-1
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  monitor_kwargs: "dict(info_keywords=('distance_travelled', 'total_actuation_work'))"
+
+# --- the -v1 wave: 16 robots in the native batched env (one process, both cores), 1e6 steps
+_v1: &v1
+  <<: *ppo
+  n_timesteps: !!float 1e6
+  n_envs: 16
+  n_steps: 128
+  batch_size: 256
+
+v1_ppo_full_rate:
+  <<: *v1
+  env: CiliaBotRate-v1
+  description: all 9 legs, the action is each leg's target basal rate (omega_i = action_i * 1 rad/s), tracked by the thesis P-law
+
+# --- the -v0 wave (committed models in agents/models/): 2 envs in subprocesses, 4e4-2e5 steps
+_v0: &v0
+  <<: *ppo
+  n_timesteps: !!float 2e5
+  n_envs: 2
+  n_steps: 512
+  batch_size: 128
+
+# control period 0.25 s: shorter rollouts, discount matched to the 5x longer step
+_v0_dt025: &v0_dt025
+  <<: *v0
+  n_timesteps: !!float 4e4
+  n_steps: 256
+  batch_size: 64
+  gamma: 0.95
+  gae_lambda: 0.77
+
+# the fast integrator setting of the v0 wave (velocity_error_time 1 s; docs/numerics.md
+# gives its error per step)
+_v0_fast: &v0_fast
+  <<: *v0
+  n_timesteps: !!float 1e5
+
+ppo_full_rate:
+  <<: *v0
+  env: CiliaBotRate-v0
+  description: all 9 legs actuated (target basal rates, P-law servo)
+
+ppo_full_rate_sde:
+  <<: *v0
+  env: CiliaBotRate-v0
+  description: as ppo_full_rate, PPO with state-dependent exploration (gSDE)
+  use_sde: true
+  sde_sample_freq: 8
+  # gSDE's log_std scales the noise weights: -2 gives an action std of ~0.5 on 64 tanh features
+  policy_kwargs: "dict(log_std_init=-2, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
+ppo_full_rate_dt025:
+  <<: *v0_dt025
+  env: CiliaBotRate-v0
+  description: as ppo_full_rate, control period 0.25 s
+  env_kwargs: {control_dt: 0.25}
+
+ppo_reduced3_rate:
+  <<: *v0
+  env: CiliaBotRate-v0
+  description: only legs 1, 5, 9 actuated, the other six passive on the basal springs
+  env_kwargs: {actuated_legs: 3}
+
+ppo_reduced3_rate_dt025:
+  <<: *v0_dt025
+  env: CiliaBotRate-v0
+  description: as ppo_reduced3_rate, control period 0.25 s
+  env_kwargs: {actuated_legs: 3, control_dt: 0.25}
+
+ppo_reduced5_rate:
+  <<: *v0
+  env: CiliaBotRate-v0
+  description: legs 1, 3, 5, 7, 9 actuated, the other four passive on the basal springs
+  env_kwargs: {actuated_legs: 5}
+
+ppo_energy_rate:
+  <<: *v0
+  env: CiliaBotRate-v0
+  description: all 9 legs, reward = speed - 0.01 x actuation power
+  env_kwargs: {ctrl_cost_weight: 0.01}
+
+ppo_full_moment:
+  <<: *v0_fast
+  env: CiliaBot-v0
+  description: all 9 legs actuated by base moments (+-10 N m)
+  env_kwargs: {velocity_error_time: 1.0, max_moment: 10.0}
+
+ppo_reduced3_moment:
+  <<: *v0_fast
+  env: CiliaBotReduced-v0
+  description: legs 1, 5, 9 actuated by base moments (+-10 N m), the others passive
+  env_kwargs: {velocity_error_time: 1.0, max_moment: 10.0}
+
+ppo_shear:
+  <<: *v0_fast
+  env: CiliaBotShear-v0
+  description: internal shear densities only, no base moments
+  env_kwargs: {velocity_error_time: 1.0}
