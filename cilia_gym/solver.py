@@ -68,17 +68,22 @@ class SolverStats:
 _ANNOUNCED: set = set()
 
 
+def is_cached(kernel) -> bool | None:
+    """Whether numba's on-disk cache holds compiled code of ``kernel`` (None: unknown, numba's
+    internals changed)."""
+    try:
+        return Path(kernel._cache._cache_file._index_path).exists()
+    except AttributeError:
+        return None
+
+
 def announce_compilation(kernel) -> None:
     """Say once per process when a numba kernel is about to be compiled rather than loaded
     from its cache: the first run on a machine compiles for 1-2 minutes in silence."""
     if kernel in _ANNOUNCED:
         return
     _ANNOUNCED.add(kernel)
-    try:
-        cached = Path(kernel._cache._cache_file._index_path).exists()
-    except AttributeError:  # numba internals changed: stay quiet rather than guess
-        return
-    if not cached and not kernel.signatures:
+    if is_cached(kernel) is False and not kernel.signatures:
         print(f"cilia_gym: compiling the numba kernels behind {kernel.__name__} (first run only; "
               "1-2 minutes, later runs load them from the cache)", file=sys.stderr, flush=True)
 

@@ -94,6 +94,7 @@ def test_episode_metrics_of_a_known_episode():
 
 
 # -- configs ---------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_agent_configs_build_the_intended_ppo_models():
     expected = {
         "ppo_full_moment": ("CiliaBot-v0", 9), "ppo_full_rate": ("CiliaBotRate-v0", 9),
@@ -195,6 +196,7 @@ def trained_run(tmp_path_factory):
     return config, result
 
 
+@pytest.mark.slow
 def test_training_writes_a_model_that_evaluates(trained_run):
     _, result = trained_run
     out = result.out_dir
@@ -220,6 +222,7 @@ def test_training_writes_a_model_that_evaluates(trained_run):
     assert policy.normalizer is not None and not policy.normalizer.training
 
 
+@pytest.mark.slow
 def test_v1_ids_train_on_the_native_vector_env_and_record_the_run(tmp_path):
     config = tmp_path / "tiny_v1.yaml"
     entry = {**TINY_CONFIG["CiliaBotRate-v0"], "n_envs": 2, "n_timesteps": 128, "env_kwargs": {"episode_seconds": 1.0}}
@@ -242,6 +245,7 @@ def test_v1_ids_train_on_the_native_vector_env_and_record_the_run(tmp_path):
     assert len(rows) == 1 and all(np.isfinite(rows[0][name]) for name in evaluate.METRICS)
 
 
+@pytest.mark.slow
 def test_resume_continues_num_timesteps(trained_run, tmp_path):
     config, result = trained_run
     at_end = shutil.copytree(result.out_dir, tmp_path / "run")  # the first run as it finished, 256 steps
@@ -381,6 +385,7 @@ def test_study_mean_curve_uses_the_timesteps_all_seeds_share():
     assert returns.tolist() == [[1.0, 2.0, 3.0], [10.0, 20.0, 30.0]]
 
 
+@pytest.mark.slow
 def test_evaluate_never_guesses_the_env_and_never_reuses_an_output_directory(trained_run, tmp_path, capsys):
     _, result = trained_run
     model = tmp_path / "no_spec" / "model.zip"

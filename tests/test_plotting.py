@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from cilia_gym.plotting import body_outline, make_figures, spring_points
@@ -27,6 +28,7 @@ def _check_outputs(paths: list[Path], out_dir: Path, expected: list[str]) -> Non
                 assert getattr(image, "n_frames", 1) > 1
 
 
+@pytest.mark.slow
 def test_thesis_figures(tmp_path: Path) -> None:
     result = simulate("thesis", t_final=1.0, dt_out=0.1, rtol=1e-2, atol=1e-5)
     paths = make_figures(result, tmp_path)
@@ -43,6 +45,7 @@ def test_thesis_figures(tmp_path: Path) -> None:
     assert np.all((b[:, 1] >= y.min() - 1e-12) & (b[:, 1] <= y.max() + 1e-12))
 
 
+@pytest.mark.slow
 def test_cantilever_figures(tmp_path: Path) -> None:
     result = simulate("cantilever_gravity", t_final=0.2, dt_out=0.02)
     paths = make_figures(result, tmp_path)

@@ -73,6 +73,7 @@ def test_a_fixed_step_that_newton_cannot_take_is_redone_adaptively():
     np.testing.assert_allclose(fallback.y, adaptive.y, rtol=1e-3, atol=1e-3)
 
 
+@pytest.mark.slow
 def test_van_der_pol_mu_1000_is_stiff_but_cheap():
     """mu = 1e3 over [0, 3000] (one and a half relaxation cycles): against scipy's Radau at
     rtol 1e-10, and within a step budget an explicit method would exceed many times over."""

@@ -95,6 +95,7 @@ def test_straight_leg_internal_shear_is_finite(scene, overrides):
     assert not np.allclose(f, no_shear.rhs(no_shear.y0))
 
 
+@pytest.mark.slow
 def test_straight_cantilever_under_max_shear_conserves_its_energy_balance():
     r = run_case(named(extreme_cases(), "cantilever shear 500 N/m (straight)", 1.0), wall_limit=WALL)
     assert_clean(r, v_bound=1e-6, stretch_bound=0.02)
@@ -167,6 +168,7 @@ def test_absurd_penalty_raises_simulation_diverged_with_time_and_cause():
     assert r["status"] == "diverged" and r["failure_cause"] == err.cause and not r["non_finite"]
 
 
+@pytest.mark.slow
 def test_wall_limit_stops_a_slow_case():
     """Moments of 1e6 N m make the steps tiny; the run stops at the wall limit, not hangs."""
     case = Case("t", "t", overrides={"controller.mode": "none"}, setup=with_moments(lambda n: np.full(n, 1e6)))

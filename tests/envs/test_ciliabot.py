@@ -12,8 +12,9 @@ import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
 from cilia_gym.simulate import simulate
 
-VARIANTS = [f"{name}-v{version}" for version in (0, 1)
-            for name in ("CiliaBot", "CiliaBotReduced", "CiliaBotRate", "CiliaBotShear")]
+# the -v0 ids (kept for the committed models) run in the slow tier only
+VARIANTS = [pytest.param(f"{name}-v{version}", marks=pytest.mark.slow if version == 0 else ())
+            for version in (0, 1) for name in ("CiliaBot", "CiliaBotReduced", "CiliaBotRate", "CiliaBotShear")]
 
 
 @pytest.mark.parametrize("env_id", VARIANTS)
@@ -46,6 +47,7 @@ def test_import_path_registration():
     assert gym.make("CiliaBotShear-v0").action_space.shape == (27,)
 
 
+@pytest.mark.slow
 def test_same_seed_same_episode():
     def episode(seed):
         env = gym.make("CiliaBot-v0")
@@ -78,6 +80,7 @@ def test_bad_actions_raise_and_out_of_range_is_clipped():
         gym.make("CiliaBot-v0", velocity_error_time=-1.0)
 
 
+@pytest.mark.slow
 def test_snapshot_restores_the_episode_exactly():
     env = gym.make("CiliaBot-v0").unwrapped
     env.reset(seed=0)
@@ -171,6 +174,7 @@ def test_async_vector_env_matches_single_envs():
         np.testing.assert_array_equal(np.array(single), np.array(vec_obs)[:, index])  # bit-identical across processes
 
 
+@pytest.mark.slow
 def test_sb3_subproc_vec_env_steps():
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
@@ -186,6 +190,7 @@ def test_sb3_subproc_vec_env_steps():
     vec.close()
 
 
+@pytest.mark.slow
 def test_a_new_process_loads_the_integrator_from_the_numba_cache():
     gym.make("CiliaBot-v0").reset(seed=0)  # makes sure this session's kernels are cached
     env = gym.make("CiliaBot-v0")
@@ -202,6 +207,7 @@ def test_a_new_process_loads_the_integrator_from_the_numba_cache():
     assert misses == 0 and hits >= 1
 
 
+@pytest.mark.slow
 def test_sampled_p_law_at_its_default_gain_stays_bounded_in_moment_mode():
     env = gym.make("CiliaBot-v0", episode_seconds=3.0)
     policy = ThesisPolicy(env)

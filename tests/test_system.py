@@ -95,6 +95,7 @@ def test_robot_jacobian_matches_finite_differences(state):
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-4
 
 
+@pytest.mark.slow
 def test_symmetric_robot_stays_symmetric():
     scene = build_scene(
         "thesis",

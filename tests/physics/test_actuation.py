@@ -28,6 +28,7 @@ def held_moment_run(reaction: bool, controller: str):
     return scene, times, np.array([angular_momentum(scene, y) for y in states]), moments
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("controller", ["none", "p_law"])
 def test_with_the_reaction_on_the_body_a_held_moment_keeps_the_angular_momentum(controller):
     scene, times, momentum, moments = held_moment_run(True, controller)
