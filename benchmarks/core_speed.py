@@ -19,6 +19,9 @@ Parts:
   cantilever  cantilever_tip_load, n = 17, local penalty, 10 s, P l^2/K_M = 1, 2, 5, 10:
               steps, wall, final tip against the static solution (new code; budget per run).
   scaling     wall per step per leg-node for N = 3 ... 243 legs (n = 5) and n = 3 ... 33 (N = 9).
+  env_step    (not in the default set; its baseline must have the env step kernel, e.g.
+              b4be6f9) microseconds per env.step outside the step kernel: random rate
+              targets, the thesis controller, random base moments on the -v1 ids.
 """
 
 from __future__ import annotations
@@ -186,7 +189,52 @@ def _scaling(task: dict) -> dict:
             "us_per_step_per_leg_node": 1e6 * s.wall_s / s.steps / (task["legs"] * task["nodes"])}
 
 
-WORKERS = {"thesis": _thesis, "random": _random, "kernels": _kernels, "cantilever": _cantilever, "scaling": _scaling}
+ENV_STEP_CASES = (("CiliaBotRate-v1", "random"), ("CiliaBotRate-v1", "thesis"), ("CiliaBot-v1", "random"))
+
+
+def _env_step(task: dict) -> dict:
+    """Microseconds per ``env.step`` outside the step kernel (the time of a ``gym.make`` env's
+    step minus that of its ``step_robot`` call), ``task["steps"]`` steps per case."""
+    import gymnasium as gym
+    import numpy as np
+
+    import cilia_gym  # noqa: F401
+    import cilia_gym.envs.ciliabot as module
+    from cilia_gym.policies import ThesisPolicy
+
+    row = {}
+    for env_id, policy_name in ENV_STEP_CASES:
+        env = gym.make(env_id)
+        rng = np.random.default_rng(SEED)
+        policy = ThesisPolicy(env) if policy_name == "thesis" else None
+        observation, _ = env.reset(seed=0)
+        for _ in range(3):  # compile / load the cache
+            observation = env.step(policy.predict(observation)[0] if policy else rng.uniform(-1, 1, env.action_space.shape))[0]
+        kernel, in_kernel = module.step_robot, [0.0]
+
+        def timed(*args, kernel=kernel, in_kernel=in_kernel):
+            start = time.perf_counter()
+            outcome = kernel(*args)
+            in_kernel[0] += time.perf_counter() - start
+            return outcome
+
+        module.step_robot = timed
+        in_step = 0.0
+        for _ in range(task["steps"]):
+            action = policy.predict(observation)[0] if policy else rng.uniform(-1, 1, env.action_space.shape)
+            start = time.perf_counter()
+            observation, _, terminated, truncated, _ = env.step(action)
+            in_step += time.perf_counter() - start
+            if terminated or truncated:
+                observation, _ = env.reset()
+        module.step_robot = kernel
+        row[f"{env_id} {policy_name}"] = 1e6 * (in_step - in_kernel[0]) / task["steps"]
+    return row
+
+
+DEFAULT_PARTS = "thesis,random,kernels,cantilever,scaling"
+WORKERS = {"thesis": _thesis, "random": _random, "kernels": _kernels, "cantilever": _cantilever, "scaling": _scaling,
+           "env_step": _env_step}
 
 
 # --------------------------------------------------------------------------- driver side
@@ -260,7 +308,8 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--baseline", default="9b611e4", help="commit to compare against")
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--parts", default="thesis,random,kernels,cantilever,scaling")
+    parser.add_argument("--parts", default=DEFAULT_PARTS,
+                        help="comma-separated, among " + ",".join(WORKERS))
     args = parser.parse_args()
     info = announce_machine()
     parts = args.parts.split(",")
@@ -340,7 +389,18 @@ def main() -> None:
             print("\n".join(lines[-2:]), flush=True)
         lines.append("")
 
-    name = "core_speed" if set(parts) == set(WORKERS) else "core_speed_" + "_".join(parts)
+    if "env_step" in parts:
+        result = measure(both, {"part": "env_step", "steps": 150}, args.repeats, 600)
+        lines += ["## env.step outside the step kernel, microseconds per env step (150 steps per case)", "",
+                  "| env, actions | old | new | old / new |", "|---|---|---|---|"]
+        for env_id, policy_name in ENV_STEP_CASES:
+            key = f"{env_id} {policy_name}"
+            lines.append(f"| {key} | {cell(result['old'], key)} | {cell(result['new'], key)} "
+                         f"| {ratio(result['old'], result['new'], key)} |")
+        lines.append("")
+        print("\n".join(lines[-6:]), flush=True)
+
+    name = "core_speed" if set(parts) == set(DEFAULT_PARTS.split(",")) else "core_speed_" + "_".join(parts)
     write_report(name, "The core against an earlier commit", info, lines)
 
 
