@@ -9,18 +9,19 @@ and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1`
 writes ``agents/results/<study>.md`` (one row per policy: mean ± std over episodes, and
 per model its training time; a row of the mean ± std over seeds of the models' means)
 and ``agents/results/<study>_learning.png`` (EvalCallback returns of each seed against
-timesteps, their mean and spread). A GIF of the best model's first evaluation episode
+timesteps, with their mean and spread, and against training wall-clock hours). A GIF of the best model's first evaluation episode
 goes to ``agents/results/<study>.gif``.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -83,55 +84,102 @@ def model_dirs(study: str) -> list[Path]:
     return sorted(path for path in MODELS.glob(f"{study}_seed*") if (path / "model.zip").is_file())
 
 
-def common_evaluations(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+class Curve(NamedTuple):
+    """One run's learning curve: its mean deterministic EvalCallback return at each
+    evaluation, against training timesteps and training wall-clock hours."""
+
+    name: str
+    timesteps: np.ndarray
+    returns: np.ndarray
+    hours: np.ndarray
+
+
+def common_evaluations(curves: list[Curve]) -> tuple[np.ndarray, np.ndarray]:
     """Timesteps at which every seed was evaluated, and each seed's returns there (seeds,
     timesteps). Runs may use different evaluation frequencies or lengths; without shared
     timesteps the returns are interpolated onto the first seed's steps in the common range."""
-    shared = sorted(set.intersection(*(set(steps.tolist()) for _, steps, _ in curves)))
+    shared = sorted(set.intersection(*(set(curve.timesteps.tolist()) for curve in curves)))
     if shared:
         steps = np.array(shared)
     else:
-        low, high = max(c[1][0] for c in curves), min(c[1][-1] for c in curves)
-        steps = curves[0][1][(curves[0][1] >= low) & (curves[0][1] <= high)]
-    return steps, np.array([np.interp(steps, seed_steps, returns) for _, seed_steps, returns in curves])
+        low, high = max(c.timesteps[0] for c in curves), min(c.timesteps[-1] for c in curves)
+        first = curves[0].timesteps
+        steps = first[(first >= low) & (first <= high)]
+    return steps, np.array([np.interp(steps, curve.timesteps, curve.returns) for curve in curves])
 
 
-def load_curves(directories: list[Path]) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(run name, timesteps, mean EvalCallback return) of each directory with ``evaluations.npz``."""
+def wall_clock_hours(directory: Path, timesteps: np.ndarray) -> np.ndarray:
+    """Training wall-clock hours of a collected run when it reached ``timesteps``.
+
+    From SB3's progress logs (``progress.csv`` and, for each resumed segment,
+    ``progress_resumed_at_<N>.csv``): a segment resumed at step N starts at the time the
+    run had reached at N, so the hours are those of a run that went straight through (work
+    done past a checkpoint and lost with a stopped process does not count). Without logs
+    (the runs collected before logs were kept): linear in the total of
+    ``train_summary.json``."""
+    segments = []
+    for path in directory.glob("progress*.csv"):
+        start = int(path.stem.rsplit("_", 1)[1]) if path.stem.startswith("progress_resumed_at_") else 0
+        with path.open() as handle:
+            rows = [row for row in csv.DictReader(handle) if row.get("time/time_elapsed")]
+        steps = np.array([float(row["time/total_timesteps"]) for row in rows])
+        seconds = np.array([float(row["time/time_elapsed"]) for row in rows])
+        segments.append((start, steps, seconds))
+    segments.sort(key=lambda segment: segment[0])
+    if not segments or segments[0][0] != 0:
+        summary = json.loads((directory / "train_summary.json").read_text())
+        return timesteps * summary["wall_clock_seconds"] / summary["num_timesteps"] / 3600.0
+    points = [(0.0, 0.0)]  # (timesteps, seconds) of the run that went straight through
+    for i, (start, steps, seconds) in enumerate(segments):
+        end = segments[i + 1][0] if i + 1 < len(segments) else np.inf
+        points = [point for point in points if point[0] <= start]
+        offset = np.interp(start, *np.array(points).T)
+        points += [(step, offset + second) for step, second in zip(steps, seconds) if start < step <= end]
+    return np.interp(timesteps, *np.array(points).T) / 3600.0
+
+
+def load_curves(directories: list[Path]) -> list[Curve]:
+    """The :class:`Curve` of each directory with ``evaluations.npz``."""
     curves = []
     for directory in directories:
         path = directory / "evaluations.npz"
         if path.is_file():
             data = np.load(path)
-            curves.append((directory.name, data["timesteps"], data["results"].mean(axis=1)))
+            timesteps = data["timesteps"]
+            curves.append(Curve(directory.name, timesteps, data["results"].mean(axis=1),
+                                wall_clock_hours(directory, timesteps)))
     return curves
 
 
-def learning_curves(study: str, curves: list[tuple[str, np.ndarray, np.ndarray]], out: Path) -> Path | None:
-    """PNG ``out`` of the evaluation return against timesteps, per seed, with the mean and
-    min-max band over seeds; None without curves."""
+def learning_curves(study: str, curves: list[Curve], out: Path) -> Path | None:
+    """PNG ``out`` of the evaluation return against training timesteps (left: per seed, with
+    the mean and min-max band over seeds) and against training wall-clock hours (right, per
+    seed); None without curves."""
     from cilia_gym.plotting import subplots
 
     if not curves:
         return None
-    figure, axes = subplots(figsize=(7.0, 4.5))
-    for name, steps, returns in curves:
-        axes.plot(steps, returns, lw=1, alpha=0.6, label=name)
+    figure, (by_steps, by_hours) = subplots(1, 2, figsize=(11.0, 4.5), sharey=True)
+    for curve in curves:
+        by_steps.plot(curve.timesteps, curve.returns, lw=1, alpha=0.6, label=curve.name)
+        by_hours.plot(curve.hours, curve.returns, lw=1, alpha=0.6, label=curve.name)
     if len(curves) > 1:
         steps, stacked = common_evaluations(curves)
-        axes.plot(steps, stacked.mean(axis=0), "k", lw=2, label="mean over seeds")
-        axes.fill_between(steps, stacked.min(axis=0), stacked.max(axis=0), color="0.8", label="min-max over seeds")
-    axes.set_xlabel("training timesteps")
-    axes.set_ylabel("evaluation return (deterministic)")
-    axes.set_title(f"{study}: {STUDIES[study].question}", fontsize=9)
-    axes.grid(alpha=0.3)
-    axes.legend(fontsize=8)
+        by_steps.plot(steps, stacked.mean(axis=0), "k", lw=2, label="mean over seeds")
+        by_steps.fill_between(steps, stacked.min(axis=0), stacked.max(axis=0), color="0.8", label="min-max over seeds")
+    by_steps.set_xlabel("training timesteps")
+    by_steps.set_ylabel("evaluation return (deterministic)")
+    by_hours.set_xlabel("training wall clock [h] (this machine, 2 cores)")
+    for axes in (by_steps, by_hours):
+        axes.grid(alpha=0.3)
+    by_steps.legend(fontsize=8)
+    figure.suptitle(f"{study}: {STUDIES[study].question}", fontsize=9)
     figure.tight_layout()
     figure.savefig(out, dpi=110)
     return out
 
 
-def mean_curve_text(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> str:
+def mean_curve_text(curves: list[Curve]) -> str:
     """The mean evaluation return over seeds at the timesteps all seeds share, as one line
     (the numbers behind the black curve, for comparing studies at equal budgets)."""
     steps, stacked = common_evaluations(curves)
@@ -153,7 +201,8 @@ def spread_over_seeds(key: str, values: list[float]) -> float:
 
 def collect_run(run_dir: Path, models: Path = MODELS) -> Path:
     """Copy the files of an ``agents.train`` output directory that evaluation and the
-    learning curves need into ``models/<run name>/`` (default ``agents/models/``)."""
+    learning curves need into ``models/<run name>/`` (default ``agents/models/``): the
+    ``RUN_FILES`` and SB3's progress logs (``progress.csv``, ``progress_resumed_at_<N>.csv``)."""
     missing = [name for name in RUN_FILES if not (run_dir / name).is_file()]
     if missing:
         raise FileNotFoundError(f"{run_dir}: missing {', '.join(missing)} (is it an agents.train output directory?)")
@@ -161,6 +210,9 @@ def collect_run(run_dir: Path, models: Path = MODELS) -> Path:
     target.mkdir(parents=True, exist_ok=True)
     for name in RUN_FILES:
         shutil.copy2(run_dir / name, target / Path(name).name)
+    for log in sorted(run_dir.glob("logs*/progress.csv")):  # logs/ and logs_resumed_at_<N>/: wall-clock curves
+        segment = log.parent.name
+        shutil.copy2(log, target / ("progress.csv" if segment == "logs" else f"progress_{segment[len('logs_'):]}.csv"))
     return target
 
 

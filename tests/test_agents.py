@@ -341,6 +341,7 @@ def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
         directory.mkdir()
         np.savez(directory / "evaluations.npz", timesteps=np.array([1000, 2000, 3000]),
                  results=np.array([[1.0, 1.2], [2.0, 2.1], [3.0 + seed, 3.1]]))
+        (directory / "train_summary.json").write_text(json.dumps({"num_timesteps": 3000, "wall_clock_seconds": 360.0}))
         directories.append(directory)
     curves = study.load_curves(directories)
     out = study.learning_curves("ppo_full_rate", curves, tmp_path / "curves.png")
@@ -349,6 +350,16 @@ def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
     assert study.learning_curves("ppo_full_rate", [], tmp_path / "none.png") is None
     # seed means 1.1, 2.05, 3.05 and 1.1, 2.05, 3.55: over seeds 1.1, 2.05, 3.3
     assert study.mean_curve_text(curves).endswith("1000: 1.1, 2000: 2.0, 3000: 3.3.")
+    np.testing.assert_allclose(curves[0].hours, [1 / 30, 2 / 30, 0.1])  # no progress logs: linear in the total
+
+
+def test_wall_clock_of_a_resumed_run_is_that_of_a_run_that_went_straight_through(tmp_path):
+    header = "time/iterations,time/total_timesteps,time/time_elapsed,train/loss\n"
+    (tmp_path / "progress.csv").write_text(header + "1,2048,10,\n2,4096,20,0.5\n3,6144,30,0.4\n4,8192,40,0.3\n")
+    # resumed from the 4096-step checkpoint: its clock restarts, the first run's later rows are lost work
+    (tmp_path / "progress_resumed_at_4096.csv").write_text(header + "3,6144,5,0.4\n4,8192,10,0.3\n")
+    hours = study.wall_clock_hours(tmp_path, np.array([2048, 4096, 6144, 8192]))
+    np.testing.assert_allclose(3600 * hours, [10, 20, 25, 30])
 
 
 def test_study_collect_copies_what_evaluation_needs(tmp_path):
@@ -358,8 +369,13 @@ def test_study_collect_copies_what_evaluation_needs(tmp_path):
     (run / "eval").mkdir(parents=True)
     for name in RUN_FILES:
         (run / name).write_text(name)
+    for segment in ("logs", "logs_resumed_at_128"):
+        (run / segment).mkdir()
+        (run / segment / "progress.csv").write_text(segment)
     target = collect_run(run, models=tmp_path / "models")
-    assert sorted(p.name for p in target.iterdir()) == sorted(Path(n).name for n in RUN_FILES)
+    assert sorted(p.name for p in target.iterdir()) == sorted([Path(n).name for n in RUN_FILES]
+                                                              + ["progress.csv", "progress_resumed_at_128.csv"])
+    assert (target / "progress_resumed_at_128.csv").read_text() == "logs_resumed_at_128"
     assert (target / "evaluations.npz").read_text() == "eval/evaluations.npz"
     (run / "vecnormalize.pkl").unlink()
     with pytest.raises(FileNotFoundError, match="vecnormalize.pkl"):
@@ -376,10 +392,10 @@ def test_study_averages_phase_lags_over_seeds_on_the_circle():
 
 
 def test_study_mean_curve_uses_the_timesteps_all_seeds_share():
-    from agents.study import common_evaluations
+    from agents.study import Curve, common_evaluations
 
-    coarse = ("seed0", np.array([10, 20, 30]), np.array([1.0, 2.0, 3.0]))
-    fine = ("seed1", np.array([5, 10, 15, 20, 25, 30]), np.array([0.0, 10.0, 0.0, 20.0, 0.0, 30.0]))
+    coarse = Curve("seed0", np.array([10, 20, 30]), np.array([1.0, 2.0, 3.0]), np.zeros(3))
+    fine = Curve("seed1", np.array([5, 10, 15, 20, 25, 30]), np.array([0.0, 10.0, 0.0, 20.0, 0.0, 30.0]), np.zeros(6))
     steps, returns = common_evaluations([coarse, fine])
     assert steps.tolist() == [10, 20, 30]
     assert returns.tolist() == [[1.0, 2.0, 3.0], [10.0, 20.0, 30.0]]
