@@ -50,6 +50,31 @@ class ThesisPolicy(_Policy):
         return np.clip(self.sampled_gain * (-self.omega - rate) / env.max_moment, -1.0, 1.0)
 
 
+class MetachronalMomentPolicy(_Policy):
+    """An open-loop travelling wave of base moments (moment mode),
+    M_i(t) = bias + amplitude sin(2 pi frequency t - i lag) on actuated leg i: a
+    hand-designed baseline for the moment-mode studies, where the thesis P-law held over a
+    control step is a weak controller (see :class:`ThesisPolicy`). The defaults follow the
+    thesis gait: legs turning the way its -omega turns them, 90 degrees apart, at its period
+    2 pi / 0.5 rad/s; ``python -m benchmarks.moment_baseline`` tunes bias and amplitude.
+    Time is the env's own (``get_state()["time"]``), so the policy drives a single env."""
+
+    def __init__(self, env, bias: float = -10.0, amplitude: float = 10.0, frequency: float = 0.5 / (2 * np.pi),
+                 lag_deg: float = 90.0):
+        super().__init__(env)
+        if self.env.action_mode != "moment":
+            raise ValueError(f"MetachronalMomentPolicy: expected an env in 'moment' mode, got {self.env.action_mode!r}")
+        for name, value in (("bias", bias), ("amplitude", amplitude), ("frequency", frequency), ("lag_deg", lag_deg)):
+            if not np.isfinite(value):
+                raise ValueError(f"MetachronalMomentPolicy: {name}: expected a finite number, got {value!r}")
+        self.bias, self.amplitude, self.frequency, self.lag = bias, amplitude, frequency, np.radians(lag_deg)
+
+    def _act(self, observation):
+        env = self.env
+        phase = 2 * np.pi * self.frequency * env.get_state()["time"] - self.lag * env.actuated
+        return np.clip((self.bias + self.amplitude * np.sin(phase)) / env.max_moment, -1.0, 1.0)
+
+
 class ZeroPolicy(_Policy):
     def _act(self, observation):
         return np.zeros(self.action_space.shape)

@@ -1,0 +1,74 @@
+"""Hand-designed base-moment controllers on CiliaBot-v1: the baseline of the moment studies.
+
+    python -m benchmarks.moment_baseline [--seconds 20] [--biases -5 -10 -20 -40]
+        [--amplitudes 0 10 20] [--lags 90 -90] [--seed 0] [--check-seeds 3]
+
+A grid over the open-loop travelling wave of moments
+(:class:`cilia_gym.policies.MetachronalMomentPolicy`: bias, amplitude, neighbour lag; the
+thesis gait's period) on one episode of seed ``--seed``, then the best setting, the sampled
+thesis P-law (``ThesisPolicy`` in moment mode, its default gain) and zero moments on
+``--check-seeds`` held-out episodes (seeds 100, 101, ...), with ``agents.evaluate``'s
+metrics. Writes ``benchmarks/results/moment_baseline.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+
+from agents.evaluate import evaluate_policy_metrics
+
+from .common import RESULTS, announce_machine, command_line, header
+
+ENV_ID = "CiliaBot-v1"
+HELD_OUT_SEED = 100
+COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("cost_of_transport", "CoT", ".2f"),
+           ("wave_order", "wave order", ".2f"), ("turning_fraction", "turning fraction", ".2f"),
+           ("fraction_ended_early", "ended early", ".2f"))
+
+
+def cells(summary: dict) -> str:
+    return " | ".join(f"{summary[key]:{spec}}" if key == "fraction_ended_early"
+                      else f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--seconds", type=float, default=20.0)
+    parser.add_argument("--biases", type=float, nargs="+", default=[-5.0, -10.0, -20.0, -40.0])
+    parser.add_argument("--amplitudes", type=float, nargs="+", default=[0.0, 10.0, 20.0])
+    parser.add_argument("--lags", type=float, nargs="+", default=[90.0, -90.0])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--check-seeds", type=int, default=3)
+    args = parser.parse_args()
+    info = announce_machine()
+    env_kwargs = {"episode_seconds": args.seconds}
+    label = " | ".join(name for _, name, _ in COLUMNS)
+    lines = [f"`{ENV_ID}` (max_moment 40 N m), episodes of {args.seconds:g} s; mean ± std over episodes.", "",
+             f"## Grid, one episode (seed {args.seed})", "",
+             f"| bias [N m] | amplitude [N m] | lag [deg] | {label} |", "|---|---|---|" + "---|" * len(COLUMNS)]
+    best = None
+    for bias, amplitude, lag in itertools.product(args.biases, args.amplitudes, args.lags):
+        if amplitude == 0.0 and lag != args.lags[0]:
+            continue  # without a wave the lag does nothing
+        kwargs = {"bias": bias, "amplitude": amplitude, "lag_deg": lag}
+        _, summary = evaluate_policy_metrics(ENV_ID, env_kwargs, "metachronal_moment", 1, args.seed, policy_kwargs=kwargs)
+        lines.append(f"| {bias:g} | {amplitude:g} | {lag:g} | {cells(summary)} |")
+        print(lines[-1], flush=True)
+        speed = summary["forward_speed"]["mean"] if summary["fraction_ended_early"] == 0.0 else -float("inf")
+        if best is None or speed > best[0]:
+            best = (speed, kwargs)
+    lines += ["", f"## Held out: {args.check_seeds} episodes from seed {HELD_OUT_SEED}", "",
+              f"| policy | {label} |", "|---|" + "---|" * len(COLUMNS)]
+    for name, policy, kwargs in (("metachronal_moment " + str(best[1]), "metachronal_moment", best[1]),
+                                 ("thesis (sampled P-law)", "thesis", None), ("zero", "zero", None)):
+        _, summary = evaluate_policy_metrics(ENV_ID, env_kwargs, policy, args.check_seeds, HELD_OUT_SEED,
+                                             policy_kwargs=kwargs)
+        lines.append(f"| {name} | {cells(summary)} |")
+        print(lines[-1], flush=True)
+    (RESULTS / "moment_baseline.md").write_text(
+        "\n".join(header("Hand-designed base-moment controllers", info, command_line()) + lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
