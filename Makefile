@@ -22,7 +22,7 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 bench: $(STAMP)
-	$(PY) -m benchmarks.cantilever
+	$(PY) -m benchmarks perf
 
 clean:
 	rm -rf runs .pytest_cache

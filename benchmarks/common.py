@@ -228,8 +228,8 @@ def load_average() -> str:
 
 def command_line() -> str:
     """The command that produced a result file (as run from the project root)."""
-    module = Path(sys.argv[0]).stem
-    return " ".join([".venv/bin/python", "-m", f"benchmarks.{module}", *sys.argv[1:]])
+    module = ".".join(Path(sys.argv[0]).resolve().relative_to(ROOT).with_suffix("").parts)
+    return " ".join([".venv/bin/python", "-m", module, *sys.argv[1:]])
 
 
 def header(title: str, info: dict[str, str], command: str) -> list[str]:

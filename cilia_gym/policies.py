@@ -11,7 +11,7 @@
   microseconds), so a rate fed back once per control step destabilises the loop at large
   gains, while small gains give moments too small to turn the legs against gravity and
   contact. ``sampled_gain`` defaults to the largest gain that stayed stable in
-  ``python -m benchmarks.sampled_plaw`` (results in ``benchmarks/results/sampled_plaw.md``).
+  ``python -m benchmarks.studies.sampled_plaw`` (results in ``benchmarks/results/sampled_plaw.md``).
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ class MetachronalMomentPolicy(_Policy):
     hand-designed baseline for the moment-mode studies, where the thesis P-law held over a
     control step is a weak controller (see :class:`ThesisPolicy`). The defaults follow the
     thesis gait: legs turning the way its -omega turns them, 90 degrees apart, at its period
-    2 pi / 0.5 rad/s; ``python -m benchmarks.moment_baseline`` tunes bias and amplitude.
+    2 pi / 0.5 rad/s; ``python -m benchmarks.studies.moment_baseline`` tunes bias and amplitude.
     Time is the env's own (``get_state()["time"]``), so the policy drives a single env."""
 
     def __init__(self, env, bias: float = -10.0, amplitude: float = 10.0, frequency: float = 0.5 / (2 * np.pi),

@@ -434,7 +434,7 @@ def fixed_steps(model, inputs, t, y, t_end, t_out, options, out):
     substep, the Jacobian is re-evaluated only when that set changes (or Newton fails), and
     every substep reuses one factorization. A speed-for-accuracy mode (fixed-step implicit
     integration, as DisMech-RL does); its error is measured, not controlled
-    (``python -m benchmarks.transition_error``). Stops early (``finished`` False) when a
+    (``python -m benchmarks.validation.transition_error``). Stops early (``finished`` False) when a
     substep's Newton iteration fails (:func:`integrate` then goes on adaptively)."""
     filled = 0
     while filled < t_out.shape[0] and t_out[filled] <= t:

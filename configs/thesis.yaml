@@ -7,6 +7,6 @@ scene:
 solver:
   dt_out: 0.05
   # Default tolerance: the cheapest setting whose body-trajectory error stays <= 1e-3 of
-  # the distance travelled against the rtol 1e-6 reference (benchmarks/thesis_speed.py).
+  # the distance travelled against the rtol 1e-6 reference (benchmarks/perf/thesis_speed.py).
   rtol: 1.0e-2
   atol: 1.0e-2

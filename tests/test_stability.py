@@ -1,6 +1,6 @@
-"""Fast cases of the stability suite (benchmarks/stability.py; the full sweep is a benchmark).
+"""Fast cases of the stability suite (benchmarks/validation/stability.py; the full sweep is a benchmark).
 
-Each test runs one case through ``benchmarks.stability.run_case`` (bounded wall time and
+Each test runs one case through ``benchmarks.validation.stability.run_case`` (bounded wall time and
 steps, diagnostics sampled every 1 ms) and asserts on the recorded quantities. Bounds, at
 the thesis tolerance rtol = atol = 1e-2 unless a scene sets its own:
 
@@ -16,7 +16,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from benchmarks.stability import (
+from benchmarks.validation.stability import (
     Case, build_case_scene, chattering_cases, extreme_cases, run_case, warm_up, with_moments,
 )
 from cilia_gym import build_scene

@@ -138,8 +138,8 @@ def test_energy_is_conserved_without_dissipation_and_decays_with_it(damping, mu)
 
 def test_short_thesis_run_matches_the_stored_reference():
     """2 s of the thesis run at the default tolerance against the stored rtol 1e-6
-    reference (python -m benchmarks.reference thesis --t-final 2 --rtol 1e-6)."""
-    from benchmarks.reference import load
+    reference (python -m benchmarks.validation.reference thesis --t-final 2 --rtol 1e-6)."""
+    from benchmarks.validation.reference import load
 
     reference = load("thesis", 2.0, 1e-6)
     assert reference["meta"]["check_body_max_deviation"] < 1e-6  # the reference is converged

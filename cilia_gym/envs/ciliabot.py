@@ -106,8 +106,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
     episode_seconds: episode length [s] (default 20).
     max_moment, max_shear, max_rate: action scales (N m, N/m, rad/s). The default
         max_moment, 40 N m, covers the thesis P-law's moments up to their 99th percentile
-        (``python -m benchmarks.thesis_moments``) and lies inside the valid envelope of
-        random actions with the local penalty (``python -m benchmarks.moment_envelope``).
+        (``python -m benchmarks.studies.thesis_moments``) and lies inside the valid envelope of
+        random actions with the local penalty (``python -m benchmarks.validation.moment_envelope``).
     shear_nodes: shear values per actuated leg in "shear" mode (>= 2).
     forward_reward_weight, ctrl_cost_weight: reward weights.
     include_tips, include_contacts: extra observation entries.
@@ -118,7 +118,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
     work_samples: dense-output samples per control step for the work estimate (>= 2).
     velocity_error_time: a speed-for-accuracy option (default 0 = off): scales the
         integrator's velocity error estimate by h / T (T in s); its error per step is
-        measured by ``python -m benchmarks.transition_error`` (docs/numerics.md).
+        measured by ``python -m benchmarks.validation.transition_error`` (docs/numerics.md).
     fixed_substeps: a speed-for-accuracy option (default 0 = off, adaptive steps with error
         control): that many equal Radau IIA steps per control step, without error control or
         event location (the contact set is read at the start of each substep), one Jacobian
@@ -133,7 +133,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
     penalty_mode: "global" (the thesis: one inextensibility constraint per leg) or "local"
         (one per element) (``penalty.mode``; None = the config's). Under random actions
         the global penalty lets legs stretch locally beyond 5 % within seconds even at
-        5 N m (``python -m benchmarks.moment_envelope``); the -v1 ids set "local".
+        5 N m (``python -m benchmarks.validation.moment_envelope``); the -v1 ids set "local".
     render_mode: None, "rgb_array" or "human".
     config_overrides: dotted config keys applied to ``config``, e.g.
         ``{"springs.alpha": 50.0}`` (JSON-friendly, so training and evaluation files can

@@ -1,6 +1,6 @@
 """Soak test of the batched env: many random-action env steps, counting what goes wrong.
 
-    python -m benchmarks.soak [--env CiliaBot-v1] [--steps 1000000] [--num-envs 16] [--seed 0]
+    python -m benchmarks.perf.soak [--env CiliaBot-v1] [--steps 1000000] [--num-envs 16] [--seed 0]
 
 Steps ``gym.make_vec(env, num_envs, vectorization_mode="vector_entry_point")`` with seeded
 uniform random actions at full scale until ``--steps`` env steps (summed over the robots)
@@ -20,7 +20,7 @@ import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 
-from .common import announce_machine, log, write_report
+from ..common import announce_machine, log, write_report
 
 
 def report(args, info, done_steps, wall, non_finite, ends, integrator_steps, finished) -> None:

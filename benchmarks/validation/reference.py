@@ -1,7 +1,7 @@
 """Tight-tolerance reference solutions, stored compressed under benchmarks/reference/.
 
-    python -m benchmarks.reference thesis --rtol 1e-6 --t-final 50
-    python -m benchmarks.reference cantilever_gravity --rtol 1e-9 --t-final 2
+    python -m benchmarks.validation.reference thesis --rtol 1e-6 --t-final 50
+    python -m benchmarks.validation.reference cantilever_gravity --rtol 1e-9 --t-final 2
 
 Each file holds the output times, the body pose (when the scene has a body), the leg tips
 and the solver statistics; a second tolerance (10x looser) is run alongside and its
@@ -20,7 +20,9 @@ import numpy as np
 from cilia_gym import build_scene
 from cilia_gym.simulate import simulate
 
-HERE = Path(__file__).resolve().parent / "reference"
+from ..common import REFERENCE
+
+HERE = REFERENCE
 
 
 def reference_path(scene: str, t_final: float, rtol: float) -> Path:

@@ -1,7 +1,7 @@
 """The valid envelope of base moments: the largest ``max_moment`` under which random actions
 keep the model in its valid range.
 
-    python -m benchmarks.moment_envelope [--moments 5,10,20,30,50] [--steps 1000] [--penalties global,local]
+    python -m benchmarks.validation.moment_envelope [--moments 5,10,20,30,50] [--steps 1000] [--penalties global,local]
 
 For each penalty formulation and moment scale: one episode of CiliaBot-v1 (its dynamics:
 reaction on the body, Kelvin-Voigt damping) with ``--steps`` seeded uniform random actions
@@ -22,7 +22,7 @@ import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 
-from .common import announce_machine, log, markdown_table, write_report
+from ..common import announce_machine, log, markdown_table, write_report
 
 SEED = 0
 

@@ -1,6 +1,6 @@
 """The thesis P-law sampled once per control step in moment mode, for several gains.
 
-    python -m benchmarks.sampled_plaw [--seconds 10] [--gains 0.5 1 2 5] [--velocity-error-times 0 1]
+    python -m benchmarks.studies.sampled_plaw [--seconds 10] [--gains 0.5 1 2 5] [--velocity-error-times 0 1]
 
 CiliaBot-v0 (base moments, control_dt 0.05 s) with ThesisPolicy(sampled_gain=K), seed 0:
 distance, max |V| and max local stretch over the episode, how it ended, and wall time,
@@ -19,7 +19,7 @@ import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import ThesisPolicy
 from cilia_gym.scene import max_local_stretch
 
-from .common import RESULTS, announce_machine, command_line, header
+from ..common import RESULTS, announce_machine, command_line, header
 
 GAINS = (0.5, 1.0, 2.0, 5.0)
 

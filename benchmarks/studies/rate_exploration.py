@@ -1,6 +1,6 @@
 """How strongly does exploration noise show in the reward of rate mode (CiliaBotRate-v0)?
 
-    python -m benchmarks.rate_exploration [--seeds 3] [--noise-std 0.37]
+    python -m benchmarks.studies.rate_exploration [--seeds 3] [--noise-std 0.37]
 
 Two measurements behind the PPO tuning attempts (README, "Agents"):
 
@@ -28,7 +28,7 @@ import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 
-from .common import announce_machine, write_report
+from ..common import announce_machine, write_report
 
 THESIS_TARGET = -0.5  # rad/s, the thesis omega as a rate-mode action (max_rate = 1 rad/s)
 

@@ -1,7 +1,7 @@
 """Env steps per second: single envs (with the solver / Python split), the native vector env
 at K robots, and SB3's SubprocVecEnv with 2 workers as the baseline of a 2-core machine.
 
-    python -m benchmarks.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64] [--parts single,batched]
+    python -m benchmarks.perf.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64] [--parts single,batched]
 
 Random actions (uniform in [-1, 1], seeded) at the full scale of the registered default;
 medians over ``--repeats`` runs, each started with reset(seed=0) after a warm-up step (the
@@ -26,7 +26,7 @@ import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.envs import kernels
 from cilia_gym.policies import ThesisPolicy
 
-from .common import announce_machine, log, markdown_table, write_report
+from ..common import announce_machine, log, markdown_table, write_report
 
 SINGLE = [("CiliaBot-v1", "random", {}), ("CiliaBotReduced-v1", "random", {}), ("CiliaBotRate-v1", "random", {}),
           ("CiliaBotRate-v1", "thesis", {}), ("CiliaBotShear-v1", "random", {}),

@@ -1,6 +1,6 @@
 """Contact-switching hysteresis (``solver.contact_tolerance``): cost and error.
 
-    python -m benchmarks.contact_tolerance [--repeats 3]
+    python -m benchmarks.validation.contact_tolerance [--repeats 3]
 
 (a) The 50 s thesis run (rtol = atol = 1e-2) against the stored rtol 1e-6 reference:
 max body-position error over the output times relative to the distance travelled.
@@ -21,7 +21,7 @@ import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym import build_scene, load_config
 from cilia_gym.solver import RadauSolver
 
-from .common import announce_machine, write_report
+from ..common import announce_machine, write_report
 from .reference import load
 
 TOLERANCES = (1e-8, 1e-6, 1e-5, 1e-4, 1e-3)

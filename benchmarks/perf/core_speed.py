@@ -1,6 +1,6 @@
 """The core's cost, measured side by side against an earlier commit (issue: the core at its floor).
 
-    .venv/bin/python -m benchmarks.core_speed [--baseline 9b611e4] [--repeats 3] [--parts thesis,random,kernels,cantilever,scaling]
+    .venv/bin/python -m benchmarks.perf.core_speed [--baseline 9b611e4] [--repeats 3] [--parts thesis,random,kernels,cantilever,scaling]
 
 Every measurement runs in a fresh worker process (this file run as a script) with
 ``PYTHONPATH`` pointing at the code under test: this checkout ("new") or a git worktree of
@@ -36,7 +36,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
+ROOT = HERE.parent.parent
 SEED = 5
 KV = 1e-3  # the Kelvin-Voigt time tried against the high modes [s]
 
@@ -58,7 +58,7 @@ def _thesis(task: dict) -> dict:
     row = {key: value for key, value in stats.items() if isinstance(value, (int, float))}
     row["us_per_step"] = 1e6 * row["wall_s"] / row["steps"]
     row["distance"] = float(body[-1, 1] - body[0, 1])
-    reference = HERE / "reference" / "thesis_T50_rtol1e-06.npz"
+    reference = ROOT / "benchmarks" / "reference" / "thesis_T50_rtol1e-06.npz"
     if reference.exists() and not task.get("overrides"):
         ref = np.load(reference)
         ref_body = ref["body"]

@@ -1,7 +1,7 @@
 """Numbers quoted in the README's comparison with the thesis, from a thesis trajectory.
 
     python -m cilia_gym simulate thesis --out runs/thesis   # or: make demo
-    python -m benchmarks.thesis_findings [runs/thesis]
+    python -m benchmarks.studies.thesis_findings [runs/thesis]
 """
 
 from __future__ import annotations

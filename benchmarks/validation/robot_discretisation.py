@@ -1,6 +1,6 @@
 """Discretisation error against cost for the thesis robot: n = 3, 5, 9, 17 against n = 33.
 
-    python -m benchmarks.robot_discretisation [--t-final 5] [--rtol 1e-5]
+    python -m benchmarks.validation.robot_discretisation [--t-final 5] [--rtol 1e-5]
 
 The thesis scene (Eq. 4.1 start, which is defined for any n) over ``--t-final`` seconds at
 a tolerance tight enough that time-integration error stays below the discretisation error
@@ -20,7 +20,7 @@ from cilia_gym import build_scene
 from cilia_gym.scene import tip_positions
 from cilia_gym.simulate import simulate
 
-from .common import RESULTS, announce_machine, log, write_report
+from ..common import RESULTS, announce_machine, log, write_report
 
 NODES = (3, 5, 9, 17)
 FINEST = 33

@@ -1,6 +1,6 @@
 """The thesis controller through the environment against the standalone 50 s reference.
 
-    python -m benchmarks.env_thesis
+    python -m benchmarks.studies.env_thesis
 
 CiliaBotRate-v0 without reset noise, 1,000 control steps of 0.05 s with ThesisPolicy;
 prints the final body pose error relative to the distance of the stored rtol 1e-6 run.
@@ -13,7 +13,7 @@ import time
 import gymnasium as gym
 
 import cilia_gym  # noqa: F401  (registers the environments)
-from benchmarks.reference import load
+from benchmarks.validation.reference import load
 from cilia_gym.policies import ThesisPolicy
 
 

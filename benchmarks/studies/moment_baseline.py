@@ -1,6 +1,6 @@
 """Hand-designed base-moment controllers on CiliaBot-v1: the baseline of the moment studies.
 
-    python -m benchmarks.moment_baseline [--seconds 20] [--biases -5 -10 -20 -40]
+    python -m benchmarks.studies.moment_baseline [--seconds 20] [--biases -5 -10 -20 -40]
         [--amplitudes 0 10 20] [--lags 90 -90] [--seed 0] [--check-seeds 3]
 
 A grid over the open-loop travelling wave of moments
@@ -18,7 +18,7 @@ import itertools
 
 from agents.evaluate import evaluate_policy_metrics
 
-from .common import RESULTS, announce_machine, command_line, header
+from ..common import RESULTS, announce_machine, command_line, header
 
 ENV_ID = "CiliaBot-v1"
 HELD_OUT_SEED = 100

@@ -1,7 +1,7 @@
 """Cantilever drop benchmark (scene ``cantilever_gravity``, 2 s, output every 0.01 s).
 
-    .venv/bin/python -m benchmarks.cantilever            # full run (results/cantilever.*)
-    .venv/bin/python -m benchmarks.cantilever --quick    # small lists (results/quick/)
+    .venv/bin/python -m benchmarks.validation.cantilever            # full run (results/cantilever.*)
+    .venv/bin/python -m benchmarks.validation.cantilever --quick    # small lists (results/quick/)
 
 (a) Time-integration error vs cost, n = 5 nodes: every method at rtol 1e-2 ... 1e-8
     (atol = 1e-3 rtol); max over output times of |tip - tip_ref| against the stored
@@ -93,7 +93,7 @@ def time_case(scene, method: str, rtol: float, ref_tip, args) -> dict:
 
 
 def part_a(args) -> list[dict]:
-    from benchmarks.reference import load
+    from benchmarks.validation.reference import load
 
     ref = load(SCENE, T_FINAL, BASE_REF_RTOL)
     scene = scene_for(BASE_NODES)
@@ -119,7 +119,7 @@ def refined_path(nodes: int, rtol: float, directory: Path) -> Path:
 
 
 def compute_refined(nodes: int, rtol: float) -> dict:
-    """Tight-tolerance radau solution at ``nodes`` (same fields as benchmarks/reference.py)."""
+    """Tight-tolerance radau solution at ``nodes`` (same fields as benchmarks/validation/reference.py)."""
     from cilia_gym.simulate import simulate
 
     scene = scene_for(nodes)

@@ -1,6 +1,6 @@
 """Base moments the thesis controller applies (sets the scale of case (c) in moment mode).
 
-    python -m benchmarks.thesis_moments [--seconds 20]
+    python -m benchmarks.studies.thesis_moments [--seconds 20]
 
 Runs the thesis scene and evaluates M0 = Kp (-omega - psidot(0)) (Eq. 3.21) at every
 output time (0.01 s) on every leg: max, 99th and 90th percentile, median of |M0| and the
@@ -17,7 +17,7 @@ from cilia_gym import build_scene
 from cilia_gym.scene import basal_rates
 from cilia_gym.simulate import simulate
 
-from .common import announce_machine, write_report
+from ..common import announce_machine, write_report
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -1,6 +1,6 @@
 """What the env's integration profiles cost and what they change for RL.
 
-    python -m benchmarks.env_profiles [--substeps 0,1,2,4] [--seconds 20] [--repeats 3]
+    python -m benchmarks.perf.env_profiles [--substeps 0,1,2,4] [--seconds 20] [--repeats 3]
 
 For each ``fixed_substeps`` value (0 = the adaptive, error-controlled default):
 
@@ -10,7 +10,7 @@ For each ``fixed_substeps`` value (0 = the adaptive, error-controlled default):
   env steps/s and integrator steps per env step.
 
 Medians over ``--repeats`` runs. The per-step error of the same profiles against an rtol
-1e-6 reference is ``python -m benchmarks.transition_error --v1 ...``. Result:
+1e-6 reference is ``python -m benchmarks.validation.transition_error --v1 ...``. Result:
 ``benchmarks/results/env_profiles.md``.
 """
 
@@ -26,7 +26,7 @@ import numpy as np
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import ThesisPolicy
 
-from .common import announce_machine, log, markdown_table, write_report
+from ..common import announce_machine, log, markdown_table, write_report
 
 RANDOM_IDS = ["CiliaBot-v1", "CiliaBotRate-v1", "CiliaBotShear-v1"]
 

@@ -1,7 +1,7 @@
 """Stability suite: the thesis robot (and the cantilever where it fits) in stiff and
 extreme regimes.
 
-    .venv/bin/python -m benchmarks.stability [--t-final 5] [--wall-limit 60] [--only NAME ...]
+    .venv/bin/python -m benchmarks.validation.stability [--t-final 5] [--wall-limit 60] [--only NAME ...]
 
 Every case is one scene (config name + dotted overrides, optionally an initial state /
 input / model change made by a ``setup`` function) integrated by the project's Radau IIA
@@ -73,7 +73,7 @@ from cilia_gym.fem import hermite_shape
 from cilia_gym.scene import Scene, basal_rates, inextensibility_measure
 from cilia_gym.system import contact_gaps, evaluate, free_contacts, rhs, unpack_state
 
-from .common import RESULTS, command_line, header, log, machine_info, markdown_table
+from ..common import RESULTS, command_line, header, log, machine_info, markdown_table
 
 DEFAULT_T_FINAL = 5.0
 DEFAULT_WALL_LIMIT = 60.0

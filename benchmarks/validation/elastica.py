@@ -1,6 +1,6 @@
 """Large-deflection tip load: finite elements against the exact elastica.
 
-    python -m benchmarks.elastica
+    python -m benchmarks.validation.elastica
 
 Static equilibria (cilia_gym.statics) of the cantilever_tip_load scene for
 P l^2/K_M in {1, 2, 5, 10}, n in {3, 5, 9, 17}, with the local and the thesis' global
@@ -10,7 +10,6 @@ against the shooting solution of cilia_gym.analytic. Writes benchmarks/results/e
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 
@@ -18,7 +17,9 @@ from cilia_gym import build_scene
 from cilia_gym.analytic import elastica_tip_load
 from cilia_gym.statics import EquilibriumNotFound, static_equilibrium
 
-OUT = Path(__file__).resolve().parent / "results" / "elastica.md"
+from ..common import RESULTS
+
+OUT = RESULTS / "elastica.md"
 
 
 def tip_errors(load_parameter: float, nodes: int, mode: str) -> tuple[float, float, float] | None:
@@ -39,7 +40,7 @@ def tip_errors(load_parameter: float, nodes: int, mode: str) -> tuple[float, flo
 
 
 def main() -> None:
-    lines = ["# Tip-loaded cantilever vs the exact elastica", "", "Command: `python -m benchmarks.elastica`", "",
+    lines = ["# Tip-loaded cantilever vs the exact elastica", "", "Command: `python -m benchmarks.validation.elastica`", "",
              "Errors (nondimensional, divided by l; tip angle in rad) of the static FE solution.", "",
              "| P l^2/K_M | penalty | n | axial shortening | transverse deflection | tip angle |", "|---|---|---|---|---|---|"]
     for load in (1.0, 2.0, 5.0, 10.0):

@@ -1,6 +1,6 @@
 """Cost of ``render_mode="rgb_array"`` frames against the env step they record.
 
-    python -m benchmarks.render_speed [--frames 100]
+    python -m benchmarks.perf.render_speed [--frames 100]
 
 CiliaBotRate-v0 with the thesis policy (the fastest stepping case): median wall time of
 ``env.step`` and of ``env.render`` over ``--frames`` steps, after one warm-up frame.
@@ -17,7 +17,7 @@ import gymnasium as gym
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import ThesisPolicy
 
-from .common import announce_machine, write_report
+from ..common import announce_machine, write_report
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """Accuracy of one env step under random actions (issue 4, reference case c).
 
-    python -m benchmarks.transition_error [--action-mode rate|moment|shear] [--seconds 2] [--reference-rtol 1e-6]
+    python -m benchmarks.validation.transition_error [--action-mode rate|moment|shear] [--seconds 2] [--reference-rtol 1e-6]
         [--max-moment 50] [--settings 1e-2:1,1e-2:0,1e-2:0:2,...] [--v1] [--set key=value ...]
 
 The thesis robot driven by seeded random piecewise-constant actions (uniform in [-1, 1],
@@ -9,7 +9,7 @@ held over 0.05 s: base moments |M0| <= ``--max-moment`` (default the env's 50 N 
 1 rad/s tracked by the P-law in "rate" mode, internal shear densities |f| <= 500 N/m at
 3 points per leg in "shear" mode). Under random base moments it is sensitive to
 perturbations: two runs at different tolerances separate by ~50 % of the body excursion
-within 2 s (``benchmarks/random_moments.py``), so the error of a whole trajectory measures
+within 2 s (``python -m benchmarks.studies.random_moments``), so the error of a whole trajectory measures
 that sensitivity, not the solver. What an RL agent sees is the *transition*: from the
 state at t_k, with action a_k, where is the robot at t_k + dt? So the reference is a
 tight-tolerance trajectory y_ref(t_k), k = 0..K (stored under benchmarks/reference/ with a
@@ -35,7 +35,7 @@ from cilia_gym.envs.ciliabot import CiliaBotEnv
 from cilia_gym.envs.registration import V1_KWARGS
 from cilia_gym.scene import basal_angles, tip_positions
 
-from .common import announce_machine, write_report
+from ..common import announce_machine, write_report
 from .reference import HERE
 
 SETTINGS = [  # (rtol = atol, velocity_error_time)

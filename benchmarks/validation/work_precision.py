@@ -1,21 +1,21 @@
 """Work-precision figure of the thesis run from the stored benchmark tables.
 
-    python -m benchmarks.work_precision            # redraw from the stored tables (seconds)
-    python -m benchmarks.work_precision --rerun    # re-measure every table first (hours)
+    python -m benchmarks.validation.work_precision            # redraw from the stored tables (seconds)
+    python -m benchmarks.validation.work_precision --rerun    # re-measure every table first (hours)
 
 Left: the 50 s run with radau at several tolerances, from part (a) of
-``benchmarks/results/thesis_speed.csv`` (``python -m benchmarks.thesis_speed``). Right: the
+``benchmarks/results/thesis_speed.csv`` (``python -m benchmarks.perf.thesis_speed``). Right: the
 first 5 s with radau, scipy's Radau, BDF and LSODA, from
-``benchmarks/results/thesis_methods.csv`` (``python -m benchmarks.thesis_methods``); methods
+``benchmarks/results/thesis_methods.csv`` (``python -m benchmarks.validation.thesis_methods``); methods
 that did not finish within the budget are listed in the legend, and the explicit RK45 of
 ``explicit_methods.csv`` is a note (its extrapolated wall time is far off the chart).
 Writes ``benchmarks/results/thesis_work_precision.png``.
 
 ``--rerun`` first re-measures everything the README's work-precision section shows, with
-the commands that made the stored tables: ``benchmarks.thesis_speed`` (first call and the
-50 s run at five tolerances, scaling and components), ``benchmarks.thesis_methods`` (scipy and RK45),
-``benchmarks.cantilever`` (cantilever work-precision and discretisation, its own figure)
-and ``benchmarks.robot_discretisation`` (n = 3 ... 17 against n = 33 over 1 s, its own
+the commands that made the stored tables: ``benchmarks.perf.thesis_speed`` (first call and the
+50 s run at five tolerances, scaling and components), ``benchmarks.validation.thesis_methods`` (scipy and RK45),
+``benchmarks.validation.cantilever`` (cantilever work-precision and discretisation, its own figure)
+and ``benchmarks.validation.robot_discretisation`` (n = 3 ... 17 against n = 33 over 1 s, its own
 figure; the n = 33 run alone takes ~15 min).
 """
 
@@ -29,7 +29,7 @@ from matplotlib.ticker import NullFormatter
 
 from cilia_gym.plotting import subplots
 
-from .common import RESULTS
+from ..common import RESULTS
 
 DEFAULT = ("0.01", "0.01")  # the thesis scene's solver.rtol / solver.atol
 MARKERS = {"radau": "o-", "radau-hysteresis-1e-8": "o:", "scipy-Radau": "s-", "scipy-BDF": "^-", "scipy-LSODA": "v-"}
@@ -95,7 +95,7 @@ RERUN = (  # (module, argv) of the stored tables, in the order they are needed
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.work_precision", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.validation.work_precision", description=__doc__.split("\n")[0])
     parser.add_argument("--rerun", action="store_true", help="re-measure every table first (hours)")
     if parser.parse_args(argv).rerun:
         for module, module_argv in RERUN:

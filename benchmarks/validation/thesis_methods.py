@@ -1,17 +1,17 @@
 """Other integrators on the thesis run: scipy's implicit methods and an explicit one.
 
-    .venv/bin/python -m benchmarks.thesis_methods [--t-final 5] [--budget 300] [--repeats 3]
+    .venv/bin/python -m benchmarks.validation.thesis_methods [--t-final 5] [--budget 300] [--repeats 3]
 
 (a) ``cilia_gym.radau`` and scipy ``solve_ivp`` Radau, BDF and LSODA with the same numba
     right-hand side and dense Jacobian (``solver.method=scipy-*``) on the first
     ``--t-final`` s of the thesis run (scipy-Radau needs ~6-8 s of wall per simulated
     second, so not the whole 50 s), at the (rtol, atol) pairs of
-    ``benchmarks.thesis_speed`` part (a), timed the same way (median steady-state wall
+    ``benchmarks.perf.thesis_speed`` part (a), timed the same way (median steady-state wall
     time, kernels compiled beforehand, a run stopped after ``--budget`` s), with the same
     body error against the rtol 1e-6 reference restricted to [0, t_final]. scipy gets no
     contact events: the contact mode is read from the state at every evaluation, with no
     hysteresis. The reference was computed with a contact hysteresis of 1e-8 m, the
-    default is now 1e-5 m (``benchmarks.contact_tolerance``), so radau runs twice: at the
+    default is now 1e-5 m (``benchmarks.validation.contact_tolerance``), so radau runs twice: at the
     default, and as ``radau-hysteresis-1e-8`` with the reference's value.
 (b) Explicit: scipy RK45 (Dormand-Prince 5(4), ``solver.method=scipy-RK45``) from the
     thesis initial state over ``--explicit-seconds``: its mean accepted step and the cost
@@ -20,7 +20,7 @@
     method is stable only for h |lambda| below ~3). And the whole 2 s cantilever drop,
     whose stiffness RK45 can afford, with its tip error.
 
-Writes ``benchmarks/results/thesis_methods.{md,csv}`` (a) and ``explicit_methods.{md,csv}`` (b); ``python -m benchmarks.work_precision``
+Writes ``benchmarks/results/thesis_methods.{md,csv}`` (a) and ``explicit_methods.{md,csv}`` (b); ``python -m benchmarks.validation.work_precision``
 draws these rows with the radau rows of ``thesis_speed.csv``.
 """
 
@@ -32,7 +32,7 @@ import time
 import numpy as np
 
 from benchmarks.common import RESULTS, announce_machine, command_line, fmt, header, log, markdown_table, write_csv
-from benchmarks.thesis_speed import DEFAULT_PAIRS, body_errors, make_scene, stats_columns, thesis_reference, timed
+from benchmarks.perf.thesis_speed import DEFAULT_PAIRS, body_errors, make_scene, stats_columns, thesis_reference, timed
 
 METHODS = ("radau", "radau-hysteresis-1e-8", "scipy-Radau", "scipy-BDF", "scipy-LSODA")
 #: radau with the contact hysteresis the reference was computed with (solver.contact_tolerance
@@ -81,7 +81,7 @@ def part_b(args) -> list[dict]:
     from scipy.integrate import solve_ivp
 
     from benchmarks import cantilever
-    from benchmarks.reference import load
+    from benchmarks.validation.reference import load
     from cilia_gym.system import rhs
 
     scene = make_scene()
@@ -138,7 +138,7 @@ def write_report(args, info, rows_a, rows_b) -> None:
         lines = header("Thesis run: radau against scipy's implicit methods", info, command_line())
         lines += [f"## radau and scipy solve_ivp, first {args.t_final:g} s of the thesis run", "",
                   "Same numba rhs and dense Jacobian as radau; error against the rtol 1e-6 reference of "
-                  "`benchmarks.thesis_speed`, restricted to the same window, relative to the distance travelled "
+                  "`benchmarks.perf.thesis_speed`, restricted to the same window, relative to the distance travelled "
                   "in it. A method's tighter tolerances are skipped once one fails or exceeds the "
                   f"{args.budget:g} s budget (a row with an error but no median: the first run finished, a later "
                   "one exceeded the budget). scipy reports no accepted or rejected step counts.", ""]

@@ -1,8 +1,8 @@
 """Speed of the thesis run (scene ``thesis``) and how the cost scales.
 
-    .venv/bin/python -m benchmarks.thesis_speed            # full run (results/thesis_speed.*)
-    .venv/bin/python -m benchmarks.thesis_speed --quick    # small lists (results/quick/)
-    .venv/bin/python -m benchmarks.thesis_speed --rtol 1e-3 --atol 1e-4   # one tolerance throughout
+    .venv/bin/python -m benchmarks.perf.thesis_speed            # full run (results/thesis_speed.*)
+    .venv/bin/python -m benchmarks.perf.thesis_speed --quick    # small lists (results/quick/)
+    .venv/bin/python -m benchmarks.perf.thesis_speed --rtol 1e-3 --atol 1e-4   # one tolerance throughout
 
 (a) The 50 s thesis run at a list of (rtol, atol) pairs: median steady-state wall time,
     solver statistics and the body-trajectory error against the rtol 1e-6 reference
@@ -107,7 +107,7 @@ def stats_columns(timing, t_final: float) -> dict:
 def thesis_reference(t_final: float):
     """The rtol 1e-6 reference restricted to [0, t_final] (the 50 s one, or for a short
     quick run a stored reference of exactly that length); None if there is none."""
-    from benchmarks.reference import load, reference_path
+    from benchmarks.validation.reference import load, reference_path
 
     for ref_t in (REF_T, t_final):
         if ref_t >= t_final and reference_path(SCENE, ref_t, REF_RTOL).exists():
