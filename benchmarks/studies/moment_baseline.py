@@ -18,7 +18,7 @@ import itertools
 
 from agents.evaluate import evaluate_policy_metrics
 
-from ..common import RESULTS, announce_machine, command_line, header
+from ..common import announce_machine, write_report
 
 ENV_ID = "CiliaBot-v1"
 HELD_OUT_SEED = 100
@@ -66,8 +66,7 @@ def main() -> None:
                                              policy_kwargs=kwargs)
         lines.append(f"| {name} | {cells(summary)} |")
         print(lines[-1], flush=True)
-    (RESULTS / "moment_baseline.md").write_text(
-        "\n".join(header("Hand-designed base-moment controllers", info, command_line()) + lines) + "\n")
+    write_report("moment_baseline", "Hand-designed base-moment controllers", info, lines)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ import numpy as np
 from cilia_gym import build_scene
 from cilia_gym.solver import RadauSolver
 
-from ..common import RESULTS, announce_machine, command_line, header
+from ..common import announce_machine, write_report
 
 SECONDS, CONTROL_DT, SCALE = 2.0, 0.05, 25.0
 SETTINGS = [(1e-2, 1e-2, 0.0), (1e-2, 1e-2, 1.0), (1e-3, 1e-3, 1.0), (1e-2, 1e-3, 1.0), (1e-3, 1e-5, 0.0)]
@@ -53,8 +53,7 @@ def main() -> None:
         difference = float(np.abs(body[:, :2] - reference[:, :2]).max())
         lines.append(f"| {rtol:g} | {atol:g} | {velocity_error_time:g} | {wall:.2f} | {steps} | {difference:.2e} |")
         print(lines[-1], flush=True)
-    (RESULTS / "random_moments.md").write_text(
-        "\n".join(header("Random base moments: trajectories against tolerance", info, command_line()) + lines) + "\n")
+    write_report("random_moments", "Random base moments: trajectories against tolerance", info, lines)
 
 
 if __name__ == "__main__":
