@@ -102,11 +102,14 @@ def test_agent_configs_build_the_intended_ppo_models():
         "ppo_energy_rate": ("CiliaBotRate-v0", 9), "ppo_shear": ("CiliaBotShear-v0", 27),
         "ppo_reduced5_rate": ("CiliaBotRate-v0", 5), "ppo_full_rate_sde": ("CiliaBotRate-v0", 9),
         "ppo_full_rate_dt025": ("CiliaBotRate-v0", 9), "ppo_reduced3_rate_dt025": ("CiliaBotRate-v0", 3),
-        "v1_ppo_full_rate": ("CiliaBotRate-v1", 9),
+        "v1_ppo_full_rate": ("CiliaBotRate-v1", 9), "v1_ppo_full_moment": ("CiliaBot-v1", 9),
+        "v1_ppo_reduced3_rate": ("CiliaBotRate-v1", 3), "v1_ppo_reduced5_rate": ("CiliaBotRate-v1", 5),
+        "v1_ppo_reduced3_moment": ("CiliaBotReduced-v1", 3), "v1_ppo_energy_rate": ("CiliaBotRate-v1", 9),
+        "v1_ppo_shear": ("CiliaBotShear-v1", 27),
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
-               "v1_ppo_full_rate": (128, 256, 0.99)}
+               **{name: (128, 256, 0.99) for name in expected if name.startswith("v1_")}}
     assert sorted(study.STUDIES) == sorted(expected)
     for name in expected:
         hp = train.load_hyperparams(AGENT_CONFIG, name)

@@ -35,6 +35,39 @@ v1_ppo_full_rate:
   env: CiliaBotRate-v1
   description: all 9 legs, the action is each leg's target basal rate (omega_i = action_i * 1 rad/s), tracked by the thesis P-law
 
+v1_ppo_full_moment:
+  <<: *v1
+  env: CiliaBot-v1
+  description: all 9 legs actuated by base moments (+-40 N m, the -v1 default)
+
+v1_ppo_reduced3_rate:
+  <<: *v1
+  env: CiliaBotRate-v1
+  description: only legs 1, 5, 9 actuated (target rates), the other six passive on the basal springs
+  env_kwargs: {actuated_legs: 3}
+
+v1_ppo_reduced5_rate:
+  <<: *v1
+  env: CiliaBotRate-v1
+  description: legs 1, 3, 5, 7, 9 actuated (target rates), the other four passive on the basal springs
+  env_kwargs: {actuated_legs: 5}
+
+v1_ppo_reduced3_moment:
+  <<: *v1
+  env: CiliaBotReduced-v1
+  description: legs 1, 5, 9 actuated by base moments (+-40 N m), the other six passive
+
+v1_ppo_energy_rate:
+  <<: *v1
+  env: CiliaBotRate-v1
+  description: all 9 legs (target rates), reward = speed - 0.01 x actuation power
+  env_kwargs: {ctrl_cost_weight: 0.01}
+
+v1_ppo_shear:
+  <<: *v1
+  env: CiliaBotShear-v1
+  description: internal shear densities only (3 control points per leg), no base moments
+
 # --- the -v0 wave (committed models in agents/models/): 2 envs in subprocesses, 4e4-2e5 steps
 _v0: &v0
   <<: *ppo
