@@ -15,7 +15,8 @@ Parts:
   random      40 env steps (2 s) of seeded random actions: base moments (+-10 N m), shear
               densities, rate targets; integrator steps per env step and env steps/s, with
               and without Kelvin-Voigt damping (leg.internal_damping, new code only).
-  kernels     one right-hand side, Jacobian, factorization pair and solve pair on a thesis state.
+  kernels     one right-hand side, Jacobian, factorization pair, solve pair and P-law refresh pair
+              on a thesis state.
   cantilever  cantilever_tip_load, n = 17, local penalty, 10 s, P l^2/K_M = 1, 2, 5, 10:
               steps, wall, final tip against the static solution (new code; budget per run).
   scaling     wall per step per leg-node for N = 3 ... 243 legs (n = 5) and n = 3 ... 33 (N = 9).
@@ -128,6 +129,12 @@ def _kernels(task: dict) -> dict:
             system.newton_factor(model, blocks, c_complex)
 
     @njit
+    def repeat_refresh(model, inputs, real, complex_, c_real, c_complex, y, count):
+        for _ in range(count):
+            system.refresh_factor(model, inputs, real, c_real, y)
+            system.refresh_factor(model, inputs, complex_, c_complex, y)
+
+    @njit
     def repeat_solve(model, blocks, real, complex_, c_real, c_complex, b, count):
         for _ in range(count):
             system.newton_solve(model, blocks, real, c_real, b)
@@ -154,6 +161,7 @@ def _kernels(task: dict) -> dict:
         "jacobian_us": timed(lambda n: repeat_jacobian(model, inputs, y, mode, n), 2000),
         "factor_pair_us": timed(lambda n: repeat_factor(model, blocks, c_real, c_complex, n), 2000),
         "solve_pair_us": timed(lambda n: repeat_solve(model, blocks, real, complex_, c_real, c_complex, b, n), 5000),
+        "refresh_pair_us": timed(lambda n: repeat_refresh(model, inputs, real, complex_, c_real, c_complex, y, n), 2000),
     }
 
 
@@ -358,11 +366,12 @@ def main() -> None:
         lines += ["## Kernels on a thesis state (9 legs, n = 5), microseconds per call", "",
                   "| kernel | old | new | old / new |", "|---|---|---|---|"]
         for key, name in (("rhs_us", "right-hand side"), ("jacobian_us", "Jacobian (newton_blocks)"),
-                          ("factor_pair_us", "real + complex factorization"), ("solve_pair_us", "real + complex solve")):
+                          ("factor_pair_us", "real + complex factorization"), ("solve_pair_us", "real + complex solve"),
+                          ("refresh_pair_us", "real + complex P-law refresh (interface refactorization)")):
             lines.append(f"| {name} | {cell(result['old'], key)} | {cell(result['new'], key)} "
                          f"| {ratio(result['old'], result['new'], key)} |")
         lines.append("")
-        print("\n".join(lines[-7:]), flush=True)
+        print("\n".join(lines[-8:]), flush=True)
 
     if "cantilever" in parts:
         lines += ["## cantilever_tip_load, n = 17, local penalty, 10 s, scene tolerance (new code; one run with a 120 s budget at c = 0)", "",

@@ -32,6 +32,9 @@ SINGLE = [("CiliaBot-v1", "random", {}), ("CiliaBotReduced-v1", "random", {}), (
           ("CiliaBotRate-v1", "thesis", {}), ("CiliaBotShear-v1", "random", {}),
           ("CiliaBot-v1", "random", {"rtol": 0.1, "atol": 0.1, "velocity_error_time": 1.0})]
 VECTOR_IDS = ["CiliaBot-v1", "CiliaBotRate-v1", "CiliaBotShear-v1"]
+#: SolverStats fields reported per env step (where the kernel's time goes)
+SOLVER_COUNTS = ("steps", "rejected_error", "rejected_newton", "rejected_event", "newton_iterations", "newton_failures",
+                 "rhs_evals", "jac_evals", "factorizations", "linear_solves", "contact_switches")
 
 
 class KernelTimer:
@@ -70,8 +73,15 @@ def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
     obs, _ = env.reset(seed=0)
     env.step(act(obs))
     obs, _ = env.reset(seed=0)
-    integrator_steps, switches, ends = 0, 0, 0
+    counts = dict.fromkeys(SOLVER_COUNTS, 0)  # the integrator's counts summed over the episodes
+    ends = 0
     in_step = 0.0
+
+    def add_episode_counts():
+        episode = env.unwrapped.solver_stats.as_dict()
+        for key in counts:
+            counts[key] += episode[key]
+
     with KernelTimer() as timer:
         start = time.perf_counter()
         for _ in range(steps):
@@ -80,16 +90,16 @@ def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
             obs, _, terminated, truncated, info = env.step(action)
             in_step += time.perf_counter() - step_start
             if terminated or truncated:
-                integrator_steps += info["solver_steps"]
-                switches += env.unwrapped.solver_stats.contact_switches
+                add_episode_counts()
                 ends += 1
                 obs, _ = env.reset()
         wall = time.perf_counter() - start
-    integrator_steps += info["solver_steps"]
-    switches += env.unwrapped.solver_stats.contact_switches
-    return {"steps_per_s": steps / wall, "integrator_steps": integrator_steps / steps, "switches": switches / steps,
-            "solver_us": 1e6 * timer.seconds / steps, "python_us": 1e6 * (in_step - timer.seconds) / steps,
-            "outside_us": 1e6 * (wall - in_step) / steps, "ends": ends}
+    add_episode_counts()
+    return {"steps_per_s": steps / wall, "integrator_steps": counts["steps"] / steps,
+            "switches": counts["contact_switches"] / steps, "solver_us": 1e6 * timer.seconds / steps,
+            "python_us": 1e6 * (in_step - timer.seconds) / steps, "outside_us": 1e6 * (wall - in_step) / steps,
+            "ends": ends, "us_per_integrator_step": 1e6 * timer.seconds / max(counts["steps"], 1),
+            **{f"{key}_per_step": value / steps for key, value in counts.items()}}
 
 
 def vector_run(env_id: str, count: int, steps: int, threads: int | None = None) -> float:
@@ -165,6 +175,11 @@ def main() -> None:
                                               ("solver_us", "solver [us / env step]"),
                                               ("python_us", "env.step outside the kernel [us]"),
                                               ("outside_us", "policy and loop [us]"), ("ends", "episode ends")])
+        lines += ["", "Where the kernel's time goes: the integrator's counts per env step (the same runs; "
+                  "factorizations count the real and the complex one).", ""]
+        lines += markdown_table(single_rows, [("env", "env"), ("policy", "actions"), ("kwargs", "kwargs"),
+                                              ("us_per_integrator_step", "kernel [us] / integrator step")]
+                                + [(f"{key}_per_step", key.replace("_", " ")) for key in SOLVER_COUNTS])
     if vector_rows:
         largest = max(counts)
         lines += ["", "## Batched", "", f"Random actions, about {args.steps} env steps per run; env steps/s summed over "
