@@ -144,11 +144,11 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def write_gif(frames: list[np.ndarray], path: Path, fps: float) -> None:
-    from PIL import Image
+    """A looping GIF of ``frames`` at ``fps``, within the byte budget of :func:`save_gif`."""
+    from cilia_gym.plotting import save_gif
 
-    images = [Image.fromarray(frame) for frame in frames]
     path.parent.mkdir(parents=True, exist_ok=True)
-    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
+    save_gif(frames, path, 1.0 / fps)
 
 
 def evaluate_policy_metrics(

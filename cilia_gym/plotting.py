@@ -9,17 +9,22 @@
 * ``inextensibility.png`` inextensibility measure V_i(t) (Fig. 4.6)
 * ``animation.gif``       the robot moving
 
+``save_gif`` writes every GIF of the package (this animation and the agents' episode
+videos) within a byte budget; ``python -m cilia_gym.plotting shrink-gifs PATH...``
+re-encodes existing GIFs with it.
+
 X points down towards the terrain and Y forward, so configuration plots put Y on the
 horizontal axis and X on an inverted vertical axis (terrain at the bottom), equal aspect.
 """
 
 from __future__ import annotations
 
+import io
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
 import numpy as np
-from matplotlib.animation import PillowWriter
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -32,6 +37,10 @@ DPI = 110
 GIF_DPI = 80
 GIF_FPS = 12
 GIF_MAX_FRAMES = 150
+GIF_MAX_BYTES = 300_000
+GIF_COLOURS = (255, 128, 64, 32, 16)  # at most 255: PIL marks unchanged pixels with the free index
+GIF_MIN_FRAMES = 20
+GIF_SCALES = (1.0, 0.75, 0.5)
 LEG_SAMPLES = 30
 SPRING_COLOUR = "#e377c2"  # the thesis draws springs in pink
 BODY_COLOUR = "0.55"
@@ -396,7 +405,7 @@ def _animation(data: _Data, path: Path) -> Path:
         half = max(0.5 * (xlims[1] - xlims[0]), 0.15 * width)
         xlims = (centre - half, centre + half)
     height_in = float(np.clip(8.0 * (xlims[1] - xlims[0]) / width + 1.0, 2.5, 5.0))
-    fig, ax = subplots(figsize=(8.0, height_in))
+    fig, ax = subplots(figsize=(8.0, height_in), dpi=GIF_DPI)
     artists = draw_frame(ax, data, frames[0], leg_width=1.6)
     title = ax.set_title("", fontsize=9)
 
@@ -408,12 +417,97 @@ def _animation(data: _Data, path: Path) -> Path:
 
     update(frames[0])
     fig.tight_layout()
-    writer = PillowWriter(fps=GIF_FPS)
-    with writer.saving(fig, str(path), dpi=GIF_DPI):
-        for k in frames:
-            update(k)
-            writer.grab_frame()
-    return path
+    images = []
+    for k in frames:
+        update(k)
+        fig.canvas.draw()
+        images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+    return save_gif(images, path, 1.0 / GIF_FPS)
+
+
+# ----------------------------------------------------------------------------- GIFs
+def save_gif(frames: Sequence[np.ndarray], path, frame_seconds: float | Sequence[float],
+             max_bytes: int = GIF_MAX_BYTES) -> Path:
+    """Write RGB uint8 frames (H, W, 3) as a looping GIF of at most ``max_bytes`` bytes,
+    so that GIFs kept in the repository stay small. ``frame_seconds``: display time of
+    every frame, or one per frame.
+
+    One adaptive palette is shared by all frames (colours do not flicker between frames)
+    and pixels that do not change are left transparent. While the file is too large it is
+    re-encoded with fewer colours (``GIF_COLOURS``), then with every 2nd frame (each kept
+    frame shown for the time of the frames it replaces, so playback stays real time; down
+    to ``GIF_MIN_FRAMES`` frames), then at a smaller scale (``GIF_SCALES``). Raises
+    ValueError, and writes nothing, if even the last of these does not fit."""
+    from PIL import Image
+
+    path = Path(path)
+    seconds = np.broadcast_to(np.asarray(frame_seconds, dtype=float), (len(frames),))
+    strides = [1]
+    while -(-len(frames) // (2 * strides[-1])) >= GIF_MIN_FRAMES:
+        strides.append(2 * strides[-1])
+    size = None
+    for scale in GIF_SCALES:
+        images = [Image.fromarray(np.asarray(frame, dtype=np.uint8)) for frame in frames]
+        if scale != 1.0:
+            width, height = images[0].size
+            new_size = (max(1, round(scale * width)), max(1, round(scale * height)))
+            images = [image.resize(new_size, Image.Resampling.LANCZOS) for image in images]
+        for stride in strides:
+            kept = images[::stride]
+            durations = [round(1000.0 * float(np.sum(seconds[i:i + stride]))) for i in range(0, len(images), stride)]
+            for colours in GIF_COLOURS:
+                data = _encode_gif(kept, durations, colours)
+                size = len(data)
+                if size <= max_bytes:
+                    path.write_bytes(data)
+                    return path
+    raise ValueError(f"{path}: cannot write the GIF within {max_bytes} bytes; the last encoding tried "
+                     f"({GIF_COLOURS[-1]} colours, {len(images[::strides[-1]])} frames, scale {GIF_SCALES[-1]}) "
+                     f"is {size} bytes")
+
+
+def _encode_gif(images: list, durations_ms: list[int], colours: int) -> bytes:
+    """GIF bytes of RGB PIL images quantized to one palette of ``colours`` colours, taken
+    from a strip of up to 8 frames spread over the animation: its ``colours // 4`` most
+    frequent colours exactly (flat areas such as background, body and ground, which an
+    octree alone merges with white at few colours) and an octree quantization of the strip
+    for the rest (legs, lines, text)."""
+    from PIL import Image
+
+    sample = images[:: max(1, len(images) // 8)][:8]
+    width, height = images[0].size
+    strip = Image.new("RGB", (width, height * len(sample)))
+    for i, image in enumerate(sample):
+        strip.paste(image, (0, i * height))
+    rgb = np.asarray(strip, dtype=np.uint32).reshape(-1, 3)
+    values, counts = np.unique(rgb[:, 0] << 16 | rgb[:, 1] << 8 | rgb[:, 2], return_counts=True)
+    top = values[np.argsort(-counts, kind="stable")[: colours // 4]]
+    frequent = np.stack([top >> 16, top >> 8 & 255, top & 255], axis=-1).ravel().tolist()
+    rest = colours - len(top)
+    octree = strip.quantize(rest, method=Image.Quantize.FASTOCTREE).getpalette()[: 3 * rest]
+    palette = Image.new("P", (1, 1))
+    palette.putpalette(frequent + octree)
+    frames = [image.quantize(palette=palette, dither=Image.Dither.NONE) for image in images]
+    buffer = io.BytesIO()
+    frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:], duration=durations_ms, loop=0,
+                   optimize=True)
+    return buffer.getvalue()
+
+
+def shrink_gifs(paths, max_bytes: int = GIF_MAX_BYTES) -> None:
+    """Re-encode GIF files in place with :func:`save_gif`, from their own frames and
+    frame durations."""
+    from PIL import Image, ImageSequence
+
+    for path in map(Path, paths):
+        with Image.open(path) as gif:
+            frames, seconds = [], []
+            for frame in ImageSequence.Iterator(gif):
+                frames.append(np.asarray(frame.convert("RGB")))
+                seconds.append(frame.info["duration"] / 1000.0)
+        before = path.stat().st_size
+        save_gif(frames, path, seconds, max_bytes)
+        print(f"{path}: {before} -> {path.stat().st_size} bytes")
 
 
 def _save(fig, path: Path) -> Path:
@@ -462,3 +556,12 @@ def render_frame(scene, y, figure=None, show: bool = False):
     if show:
         plt.pause(0.001)
     return frame, figure
+
+
+if __name__ == "__main__":
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m cilia_gym.plotting")
+    parser.add_argument("command", choices=["shrink-gifs"], help="re-encode GIFs in place within GIF_MAX_BYTES")
+    parser.add_argument("paths", nargs="+")
+    shrink_gifs(parser.parse_args().paths)
