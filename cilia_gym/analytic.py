@@ -220,20 +220,20 @@ def _shooting_residual(c: float, lam: float) -> float:
     turning point excludes the (unstable) higher-mode equilibria on which
     ``theta`` oscillates before reaching the tip.
     """
-    sol = solve_ivp(
-        _elastica_rhs(lam),
-        (0.0, 1.0),
-        [0.0, c, 0.0, 0.0],
-        method="DOP853",
-        rtol=_ELASTICA_RTOL,
-        atol=_ELASTICA_ATOL,
-        events=_turning_point_event,
-    )
-    if not sol.success:  # pragma: no cover - defensive
-        raise RuntimeError(f"elastica integration failed: {sol.message}")
+    sol = _integrate_elastica(lam, c, events=_turning_point_event)
     if sol.t_events[0].size > 0:
         return float(sol.t_events[0][0] - 1.0)
     return float(sol.y[1, -1])
+
+
+def _integrate_elastica(lam: float, c: float, **options):
+    """The elastica (theta, theta', x, y) from the clamp, theta(0) = x(0) = y(0) = 0 and
+    theta'(0) = c, over s in [0, 1]: scipy's ``solve_ivp`` result (``options`` go to it)."""
+    sol = solve_ivp(_elastica_rhs(lam), (0.0, 1.0), [0.0, c, 0.0, 0.0], method="DOP853", rtol=_ELASTICA_RTOL,
+                    atol=_ELASTICA_ATOL, **options)
+    if not sol.success:  # pragma: no cover - defensive
+        raise RuntimeError(f"elastica integration failed: {sol.message}")
+    return sol
 
 
 @lru_cache(maxsize=256)
@@ -253,18 +253,7 @@ def _solve_elastica(lam: float):
             raise RuntimeError("could not bracket the elastica shooting parameter")
     c = brentq(_shooting_residual, lo, hi, args=(lam,), xtol=1e-15, rtol=4.0 * np.finfo(float).eps,
                maxiter=500)
-    sol = solve_ivp(
-        _elastica_rhs(lam),
-        (0.0, 1.0),
-        [0.0, c, 0.0, 0.0],
-        method="DOP853",
-        rtol=_ELASTICA_RTOL,
-        atol=_ELASTICA_ATOL,
-        dense_output=True,
-    )
-    if not sol.success:  # pragma: no cover - defensive
-        raise RuntimeError(f"elastica integration failed: {sol.message}")
-    return float(c), sol
+    return float(c), _integrate_elastica(lam, c, dense_output=True)
 
 
 def elastica_tip_load(load_parameter: float) -> ElasticaSolution:

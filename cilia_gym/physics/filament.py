@@ -8,21 +8,28 @@ from numba import njit
 
 
 @njit(cache=True)
+def subtract_linear_term(matrix, coefficient, x, force, dforce_dx, with_jacobian):
+    """force -= coefficient matrix x, and dforce_dx -= coefficient matrix: a term linear in
+    the positions or the velocities with a constant matrix."""
+    m = x.shape[0]
+    for i in range(m):
+        acc = 0.0
+        for j in range(m):
+            acc += matrix[i, j] * x[j]
+        force[i] -= coefficient * acc
+    if with_jacobian:
+        for i in range(m):
+            for j in range(m):
+                dforce_dx[i, j] -= coefficient * matrix[i, j]
+
+
+@njit(cache=True)
 def add_bending(q, bending, bending_rigidity, force, dforce_dq, with_jacobian):
     """Elastic bending K_M int r''.dr'' ds (Eq. 3.35 / A.9 with Q_i = K_M).
 
     Linear in q: the thesis energy K_M/2 |r''|^2 equals K_M/2 kappa^2 on an inextensible leg.
     """
-    m = q.shape[0]
-    for i in range(m):
-        acc = 0.0
-        for j in range(m):
-            acc += bending[i, j] * q[j]
-        force[i] -= bending_rigidity * acc
-    if with_jacobian:
-        for i in range(m):
-            for j in range(m):
-                dforce_dq[i, j] -= bending_rigidity * bending[i, j]
+    subtract_linear_term(bending, bending_rigidity, q, force, dforce_dq, with_jacobian)
 
 
 @njit(cache=True, inline="always")
@@ -112,16 +119,7 @@ def add_internal_damping(
 @njit(cache=True)
 def add_viscous_damping(v, mass, damping, force, dforce_dv, with_jacobian):
     """Viscous damping zeta int rdot.dr ds (Rayleigh function Eq. 3.14-3.16)."""
-    m = v.shape[0]
-    for i in range(m):
-        acc = 0.0
-        for j in range(m):
-            acc += mass[i, j] * v[j]
-        force[i] -= damping * acc
-    if with_jacobian:
-        for i in range(m):
-            for j in range(m):
-                dforce_dv[i, j] -= damping * mass[i, j]
+    subtract_linear_term(mass, damping, v, force, dforce_dv, with_jacobian)
 
 
 @njit(cache=True)
