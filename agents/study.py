@@ -3,6 +3,7 @@
     python -m agents.study [--study NAME ...] [--episodes 3] [--seed 100]
     python -m agents.study --collect runs/agents/ppo_full_rate_seed1 ...   # copy a run into agents/models/
     python -m agents.study --springs    # thesis controller on k legs against basal spring stiffness
+    python -m agents.study --placements # thesis controller on k = 1, 2, 3 legs at different places
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -296,6 +297,40 @@ def spring_study(episodes: int, seed: int) -> str:
     return text
 
 
+#: where k actuated legs sit (leg indices; leg 1 is the rearmost, leg 9 the front one)
+PLACEMENTS = {
+    1: {"rear": [0], "centre": [4], "front": [8]},
+    2: {"rear": [0, 1], "centre": [4, 5], "spread (rear and front)": [0, 8], "front": [7, 8]},
+    3: {"rear": [0, 1, 2], "centre": [3, 4, 5], "spread": [0, 4, 8], "front": [6, 7, 8]},
+}
+PLACEMENT_ENV = "CiliaBotRate-v1"
+PLACEMENT_COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("cost_of_transport", "CoT", ".2f"),
+                     ("wave_order", "wave order", ".2f"), ("turning_fraction", "turning fraction", ".2f"))
+
+
+def placement_study(episodes: int, seed: int) -> str:
+    """The thesis controller (rate mode) on k = 1, 2, 3 actuated legs at the places of
+    ``PLACEMENTS``, the others passive on the basal springs: which legs carry the gait?
+    ``agents/results/placements.md``."""
+    header = "| k | placement | legs | " + " | ".join(label for _, label, _ in PLACEMENT_COLUMNS) + " | ended early |"
+    lines = [f"## Which legs to actuate: the thesis controller on k of 9 legs ({PLACEMENT_ENV})", "",
+             f"`{PLACEMENT_ENV}` with `actuated_legs` = the listed legs (1 = rearmost), the others passive, "
+             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
+             "|" + "---|" * (len(PLACEMENT_COLUMNS) + 4)]
+    for k, places in PLACEMENTS.items():
+        for place, legs in places.items():
+            _, summary = evaluate_policy_metrics(PLACEMENT_ENV, {"actuated_legs": legs}, "thesis", episodes, seed)
+            cells = " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}"
+                               for key, _, spec in PLACEMENT_COLUMNS)
+            lines.append(f"| {k} | {place} | {', '.join(str(leg + 1) for leg in legs)} | {cells} "
+                         f"| {summary['fraction_ended_early']:.2f} |")
+            print(lines[-1], flush=True)
+    text = "\n".join(lines) + "\n"
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "placements.md").write_text(text)
+    return text
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.study", description=__doc__.split("\n")[0])
     parser.add_argument("--study", action="append", choices=sorted(STUDIES), help="default: all")
@@ -304,9 +339,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--collect", nargs="+", type=Path, metavar="RUN_DIR",
                         help="copy these agents.train output directories into agents/models/ and stop")
     parser.add_argument("--springs", action="store_true", help="run the spring-stiffness study and stop")
+    parser.add_argument("--placements", action="store_true", help="run the leg-placement study and stop")
     args = parser.parse_args(argv)
     if args.springs:
         print(spring_study(args.episodes, args.seed))
+        return
+    if args.placements:
+        print(placement_study(args.episodes, args.seed))
         return
     if args.collect:
         for run_dir in args.collect:

@@ -418,3 +418,11 @@ def test_evaluate_never_guesses_the_env_and_never_reuses_an_output_directory(tra
         evaluate.main(["--policy", "zero", "--env", "CiliaBotRate-v1", "--episodes", "1", "--seed", "0",
                        "--out", str(tmp_path / "used")])
     assert "already holds results" in capsys.readouterr().err
+
+
+def test_every_leg_placement_actuates_k_distinct_legs():
+    for k, places in study.PLACEMENTS.items():
+        for place, legs in places.items():
+            assert len(set(legs)) == k and all(0 <= leg < 9 for leg in legs), (k, place)
+            env = gym.make(study.PLACEMENT_ENV, actuated_legs=legs)
+            assert env.action_space.shape == (k,) and env.unwrapped.actuated.tolist() == sorted(legs), (k, place)
