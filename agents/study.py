@@ -4,6 +4,7 @@
     python -m agents.study --collect runs/agents/ppo_full_rate_seed1 ...   # copy a run into agents/models/
     python -m agents.study --springs    # thesis controller on k legs against basal spring stiffness
     python -m agents.study --placements # thesis controller on k = 1, 2, 3 legs at different places
+    python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0   # a run's curves, also unfinished
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import re
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -113,14 +115,17 @@ def wall_clock_hours(directory: Path, timesteps: np.ndarray) -> np.ndarray:
     """Training wall-clock hours of a collected run when it reached ``timesteps``.
 
     From SB3's progress logs (``progress.csv`` and, for each resumed segment,
-    ``progress_resumed_at_<N>.csv``): a segment resumed at step N starts at the time the
+    ``progress_resumed_at_<N>.csv``; in a run's own directory ``logs/`` and
+    ``logs_resumed_at_<N>/``): a segment resumed at step N starts at the time the
     run had reached at N, so the hours are those of a run that went straight through (work
     done past a checkpoint and lost with a stopped process does not count). Without logs
     (the runs collected before logs were kept): linear in the total of
     ``train_summary.json``."""
     segments = []
-    for path in directory.glob("progress*.csv"):
-        start = int(path.stem.rsplit("_", 1)[1]) if path.stem.startswith("progress_resumed_at_") else 0
+    # a collected run's progress*.csv, or an agents.train directory's logs*/progress.csv
+    for path in [*directory.glob("progress*.csv"), *directory.glob("logs*/progress.csv")]:
+        label = path.stem if path.parent == directory else path.parent.name
+        start = int(label.rsplit("_", 1)[1]) if "_resumed_at_" in label else 0
         with path.open() as handle:
             rows = [row for row in csv.DictReader(handle) if row.get("time/time_elapsed")]
         steps = np.array([float(row["time/total_timesteps"]) for row in rows])
@@ -140,15 +145,26 @@ def wall_clock_hours(directory: Path, timesteps: np.ndarray) -> np.ndarray:
 
 
 def load_curves(directories: list[Path]) -> list[Curve]:
-    """The :class:`Curve` of each directory with ``evaluations.npz``."""
+    """The :class:`Curve` of each directory with ``evaluations.npz`` (collected runs) or
+    ``eval/evaluations.npz`` (``agents.train`` output directories)."""
     curves = []
     for directory in directories:
-        path = directory / "evaluations.npz"
-        if path.is_file():
-            data = np.load(path)
-            timesteps = data["timesteps"]
-            curves.append(Curve(directory.name, timesteps, data["results"].mean(axis=1),
-                                wall_clock_hours(directory, timesteps)))
+        # an agents.train directory that is still training (or stopped) keeps the evaluations
+        # before its last resume in eval/evaluations_until_<N>.npz until it finishes
+        paths = [directory / "evaluations.npz"] if (directory / "evaluations.npz").is_file() else sorted(
+            (directory / "eval").glob("evaluations_until_*.npz"),
+            key=lambda path: int(path.stem.rsplit("_", 1)[1])) + [directory / "eval" / "evaluations.npz"]
+        timesteps, returns = [], []
+        for path in filter(Path.is_file, paths):
+            # evaluations_until_<N>: only up to N (a run resumed at N dropped what came after)
+            until = int(path.stem.rsplit("_", 1)[1]) if path.stem.startswith("evaluations_until_") else np.inf
+            with np.load(path) as data:
+                keep = (data["timesteps"] <= until) & (data["timesteps"] > (timesteps[-1][-1] if timesteps else -1))
+                timesteps.append(data["timesteps"][keep])
+                returns.append(data["results"].mean(axis=1)[keep])
+        if timesteps:
+            steps = np.concatenate(timesteps)
+            curves.append(Curve(directory.name, steps, np.concatenate(returns), wall_clock_hours(directory, steps)))
     return curves
 
 
@@ -340,12 +356,25 @@ def main(argv: list[str] | None = None) -> None:
                         help="copy these agents.train output directories into agents/models/ and stop")
     parser.add_argument("--springs", action="store_true", help="run the spring-stiffness study and stop")
     parser.add_argument("--placements", action="store_true", help="run the leg-placement study and stop")
+    parser.add_argument("--curve", type=Path, metavar="RUN_DIR",
+                        help="draw the learning curves of one agents.train run (finished or not) and stop")
     args = parser.parse_args(argv)
     if args.springs:
         print(spring_study(args.episodes, args.seed))
         return
     if args.placements:
         print(placement_study(args.episodes, args.seed))
+        return
+    if args.curve:
+        study = re.sub(r"_seed\d+$", "", args.curve.name)
+        if study not in STUDIES:
+            parser.error(f"--curve: {args.curve.name} is not <study>_seed<S> for a study of {CONFIG}")
+        curves = load_curves([args.curve])
+        if not curves:
+            parser.error(f"--curve: no evaluations in {args.curve}")
+        RESULTS.mkdir(parents=True, exist_ok=True)
+        print(learning_curves(study, curves, RESULTS / f"{args.curve.name}_learning.png"))
+        print(mean_curve_text(curves))
         return
     if args.collect:
         for run_dir in args.collect:

@@ -356,6 +356,17 @@ def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
     np.testing.assert_allclose(curves[0].hours, [1 / 30, 2 / 30, 0.1])  # no progress logs: linear in the total
 
 
+def test_curve_of_an_unfinished_resumed_run_joins_its_evaluation_files(tmp_path):
+    (tmp_path / "eval").mkdir()
+    # the first segment evaluated at 100 and 200 and was resumed from its 100-step checkpoint
+    np.savez(tmp_path / "eval" / "evaluations_until_100.npz", timesteps=np.array([100, 200]),
+             results=np.array([[1.0], [9.0]]))
+    np.savez(tmp_path / "eval" / "evaluations.npz", timesteps=np.array([200, 300]), results=np.array([[2.0], [3.0]]))
+    (tmp_path / "train_summary.json").write_text(json.dumps({"num_timesteps": 300, "wall_clock_seconds": 3600.0}))
+    (curve,) = study.load_curves([tmp_path])
+    assert curve.timesteps.tolist() == [100, 200, 300] and curve.returns.tolist() == [1.0, 2.0, 3.0]
+
+
 def test_wall_clock_of_a_resumed_run_is_that_of_a_run_that_went_straight_through(tmp_path):
     header = "time/iterations,time/total_timesteps,time/time_elapsed,train/loss\n"
     (tmp_path / "progress.csv").write_text(header + "1,2048,10,\n2,4096,20,0.5\n3,6144,30,0.4\n4,8192,40,0.3\n")
