@@ -168,10 +168,11 @@ def load_curves(directories: list[Path]) -> list[Curve]:
     return curves
 
 
-def learning_curves(study: str, curves: list[Curve], out: Path) -> Path | None:
+def learning_curves(study: str, curves: list[Curve], out: Path, thesis_return: float | None = None) -> Path | None:
     """PNG ``out`` of the evaluation return against training timesteps (left: per seed, with
     the mean and min-max band over seeds) and against training wall-clock hours (right, per
-    seed); None without curves."""
+    seed), with the thesis controller's return on the same env as a dashed line where it is
+    given; None without curves."""
     from cilia_gym.plotting import subplots
 
     if not curves:
@@ -184,6 +185,9 @@ def learning_curves(study: str, curves: list[Curve], out: Path) -> Path | None:
         steps, stacked = common_evaluations(curves)
         by_steps.plot(steps, stacked.mean(axis=0), "k", lw=2, label="mean over seeds")
         by_steps.fill_between(steps, stacked.min(axis=0), stacked.max(axis=0), color="0.8", label="min-max over seeds")
+    if thesis_return is not None:
+        for axes in (by_steps, by_hours):
+            axes.axhline(thesis_return, color="k", ls="--", lw=1, label="thesis controller")
     by_steps.set_xlabel("training timesteps")
     by_steps.set_ylabel("evaluation return (deterministic)")
     by_hours.set_xlabel("training wall clock [h] (this machine, 2 cores)")
@@ -264,14 +268,17 @@ def run_study(study: str, episodes: int, seed: int) -> str:
             values = [summary[key]["mean"] for summary in model_summaries]
             cells.append(f"{mean_over_seeds(key, values):{spec}} ± {spread_over_seeds(key, values):{spec}}")
         lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
+    thesis_return = None
     for policy in definition.named:
         envs = definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),)
         for on_env in envs:
             _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
             add_row(policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})", summary)
+            if policy == "thesis" and on_env == (env_id, env_kwargs):
+                thesis_return = summary["episode_return"]["mean"]
 
     curves = load_curves(directories)
-    figure = learning_curves(study, curves, RESULTS / f"{study}_learning.png")
+    figure = learning_curves(study, curves, RESULTS / f"{study}_learning.png", thesis_return)
     if figure is not None:
         lines += ["", f"![learning curves]({figure.name})", "", mean_curve_text(curves)]
     if directories:
@@ -372,8 +379,14 @@ def main(argv: list[str] | None = None) -> None:
         curves = load_curves([args.curve])
         if not curves:
             parser.error(f"--curve: no evaluations in {args.curve}")
+        definition = STUDIES[study]
+        thesis_return = None
+        if (definition.env_id, definition.env_kwargs) in definition.thesis_envs:
+            _, summary = evaluate_policy_metrics(definition.env_id, definition.env_kwargs, "thesis", args.episodes,
+                                                 args.seed)
+            thesis_return = summary["episode_return"]["mean"]
         RESULTS.mkdir(parents=True, exist_ok=True)
-        print(learning_curves(study, curves, RESULTS / f"{args.curve.name}_learning.png"))
+        print(learning_curves(study, curves, RESULTS / f"{args.curve.name}_learning.png", thesis_return))
         print(mean_curve_text(curves))
         return
     if args.collect:

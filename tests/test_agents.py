@@ -347,7 +347,7 @@ def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
         (directory / "train_summary.json").write_text(json.dumps({"num_timesteps": 3000, "wall_clock_seconds": 360.0}))
         directories.append(directory)
     curves = study.load_curves(directories)
-    out = study.learning_curves("ppo_full_rate", curves, tmp_path / "curves.png")
+    out = study.learning_curves("ppo_full_rate", curves, tmp_path / "curves.png", thesis_return=159.0)
     assert out is not None and out.stat().st_size > 10_000
     assert study.load_curves([tmp_path / "missing"]) == []
     assert study.learning_curves("ppo_full_rate", [], tmp_path / "none.png") is None
