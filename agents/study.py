@@ -354,6 +354,26 @@ def placement_study(episodes: int, seed: int) -> str:
     return text
 
 
+def curve_study(run_dir: Path, episodes: int, seed: int) -> str:
+    """The learning curves of one ``agents.train`` run directory ``<study>_seed<S>``, finished
+    or not, with the thesis controller's return on the study's env where it has one:
+    ``agents/results/<run>_learning.png``. ValueError for a directory that is no such run."""
+    study = re.sub(r"_seed\d+$", "", run_dir.name)
+    if study not in STUDIES:
+        raise ValueError(f"{run_dir.name} is not <study>_seed<S> for a study of {CONFIG}")
+    curves = load_curves([run_dir])
+    if not curves:
+        raise ValueError(f"no evaluations in {run_dir}")
+    definition = STUDIES[study]
+    thesis_return = None
+    if (definition.env_id, definition.env_kwargs) in definition.thesis_envs:
+        _, summary = evaluate_policy_metrics(definition.env_id, definition.env_kwargs, "thesis", episodes, seed)
+        thesis_return = summary["episode_return"]["mean"]
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    figure = learning_curves(study, curves, RESULTS / f"{run_dir.name}_learning.png", thesis_return)
+    return f"{figure}\n{mean_curve_text(curves)}"
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.study", description=__doc__.split("\n")[0])
     parser.add_argument("--study", action="append", choices=sorted(STUDIES), help="default: all")
@@ -366,6 +386,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--curve", type=Path, metavar="RUN_DIR",
                         help="draw the learning curves of one agents.train run (finished or not) and stop")
     args = parser.parse_args(argv)
+    if args.episodes < 1:
+        parser.error(f"--episodes: expected >= 1, got {args.episodes}")
     if args.springs:
         print(spring_study(args.episodes, args.seed))
         return
@@ -373,28 +395,15 @@ def main(argv: list[str] | None = None) -> None:
         print(placement_study(args.episodes, args.seed))
         return
     if args.curve:
-        study = re.sub(r"_seed\d+$", "", args.curve.name)
-        if study not in STUDIES:
-            parser.error(f"--curve: {args.curve.name} is not <study>_seed<S> for a study of {CONFIG}")
-        curves = load_curves([args.curve])
-        if not curves:
-            parser.error(f"--curve: no evaluations in {args.curve}")
-        definition = STUDIES[study]
-        thesis_return = None
-        if (definition.env_id, definition.env_kwargs) in definition.thesis_envs:
-            _, summary = evaluate_policy_metrics(definition.env_id, definition.env_kwargs, "thesis", args.episodes,
-                                                 args.seed)
-            thesis_return = summary["episode_return"]["mean"]
-        RESULTS.mkdir(parents=True, exist_ok=True)
-        print(learning_curves(study, curves, RESULTS / f"{args.curve.name}_learning.png", thesis_return))
-        print(mean_curve_text(curves))
+        try:
+            print(curve_study(args.curve, args.episodes, args.seed))
+        except ValueError as error:
+            parser.error(f"--curve: {error}")
         return
     if args.collect:
         for run_dir in args.collect:
             print(f"{run_dir} -> {collect_run(run_dir)}")
         return
-    if args.episodes < 1:
-        parser.error(f"--episodes: expected >= 1, got {args.episodes}")
     for study in args.study or sorted(STUDIES):
         print(run_study(study, args.episodes, args.seed))
 

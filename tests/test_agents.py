@@ -437,3 +437,10 @@ def test_every_leg_placement_actuates_k_distinct_legs():
             assert len(set(legs)) == k and all(0 <= leg < 9 for leg in legs), (k, place)
             env = gym.make(study.PLACEMENT_ENV, actuated_legs=legs)
             assert env.action_space.shape == (k,) and env.unwrapped.actuated.tolist() == sorted(legs), (k, place)
+
+
+def test_curve_study_names_a_directory_that_is_no_run(tmp_path):
+    with pytest.raises(ValueError, match="not <study>_seed<S>"):
+        study.curve_study(tmp_path / "nonsense", 1, 0)
+    with pytest.raises(ValueError, match="no evaluations"):
+        study.curve_study(tmp_path / "v1_ppo_full_rate_seed3", 1, 0)
