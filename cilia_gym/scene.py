@@ -297,6 +297,10 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         contact_point_offsets=contact_offsets,
         interface=interface,
         interior=interior,
+        leg_unknowns=mesh.dofs,
+        free_unknowns=free,
+        body_unknowns=3 if body_mode == BODY_FREE else 0,
+        position_unknowns=legs * free + (3 if body_mode == BODY_FREE else 0),
     )
     density = config.shear.density if config.shear.enabled else 0.0
     inputs = Inputs(

@@ -99,6 +99,13 @@ class Model(NamedTuple):
     # interface of the structured solver
     interface: np.ndarray  # leg-local indices of the interface unknowns (X(0), Y(0)) or empty
     interior: np.ndarray  # leg-local indices of the other free unknowns
+    # sizes derived from the fields above (scene.build_scene). The kernels read them as
+    # fields: every call of a function that takes the model increments and decrements the
+    # reference count of each of its arrays, which costs more than a small helper's work.
+    leg_unknowns: int  # 4n nodal unknowns of a leg
+    free_unknowns: int  # a leg's unknowns from first_dof on
+    body_unknowns: int  # 3 for a free body, else 0
+    position_unknowns: int  # nq
 
 
 class Inputs(NamedTuple):
@@ -112,22 +119,20 @@ class Inputs(NamedTuple):
 
 @njit(cache=True)
 def leg_dofs(model):
-    return model.x_dofs.shape[0] * 4 + 4
+    return model.leg_unknowns
 
 
 @njit(cache=True)
 def state_sizes(model):
     """(free unknowns per leg, body unknowns, nq)."""
-    free = leg_dofs(model) - model.first_dof
-    body = 3 if model.body_mode == BODY_FREE else 0
-    return free, body, model.legs * free + body
+    return model.free_unknowns, model.body_unknowns, model.position_unknowns
 
 
 @njit(cache=True)
 def unpack_state(model, y):
     """Full leg arrays (N, 4n) of positions and velocities, and body pose and velocity."""
-    m = leg_dofs(model)
-    free, body, nq = state_sizes(model)
+    m = model.leg_unknowns
+    free, body, nq = model.free_unknowns, model.body_unknowns, model.position_unknowns
     q_legs = np.empty((model.legs, m))
     v_legs = np.zeros((model.legs, m))
     for k in range(model.legs):
@@ -146,11 +151,12 @@ def unpack_state(model, y):
 
 
 @njit(cache=True)
-def attachment_point(model, body_q, i):
-    """Attachment point B_{i+1} (i = 0..N+1) and d(point)/d theta (Eqs. 3.3-3.4)."""
-    if model.body_mode == BODY_FREE:
-        return body_point(body_q, model.attachment_offsets[i, 0], model.attachment_offsets[i, 1])
-    return model.fixed_attachments[i, 0], model.fixed_attachments[i, 1], 0.0, 0.0
+def attachment_point(free_body, attachment_offsets, fixed_attachments, body_q, i):
+    """Attachment point B_{i+1} (i = 0..N+1) and d(point)/d theta (Eqs. 3.3-3.4), on a
+    free body or a clamped one."""
+    if free_body:
+        return body_point(body_q, attachment_offsets[i, 0], attachment_offsets[i, 1])
+    return fixed_attachments[i, 0], fixed_attachments[i, 1], 0.0, 0.0
 
 
 class Evaluation(NamedTuple):
@@ -180,12 +186,14 @@ class Evaluation(NamedTuple):
 def interface_size(model):
     """(unknowns per leg on the interface p, band unknowns N p, border = body unknowns)."""
     p = model.interface.shape[0]
-    return p, model.legs * p, 3 if model.body_mode == BODY_FREE else 0
+    return p, model.legs * p, model.body_unknowns
 
 
 @njit(cache=True)
 def empty_interface(model, with_jacobian, dtype):
-    p, n_band, border = interface_size(model)
+    p = model.interface.shape[0]
+    n_band = model.legs * p
+    border = model.body_unknowns
     if not with_jacobian:
         return bordered_zeros(0, 0, 0, 0, dtype)
     # neighbouring legs couple through their base positions only: bandwidth 2p - 1
@@ -201,7 +209,7 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):  # noqa: C901 (one 
     ``contact_mode`` (N + 2 int8: leg tips, then body corners P1, P2) is -1 to decide each
     contact from the state, or 0/1 to hold it off/on (see :func:`contact_gaps`).
     """
-    m = leg_dofs(model)
+    m = model.leg_unknowns
     legs = model.legs
     q_legs, v_legs, body_q, body_v = unpack_state(model, y)
     leg_force = np.zeros((legs, m))
@@ -321,6 +329,7 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
     """
     legs = model.legs
     free_body = model.body_mode == BODY_FREE
+    offsets = model.attachment_offsets
     p = model.interface.shape[0]
     stiffness = np.empty((2, 2))
     n_springs = 2 * legs + 1
@@ -342,11 +351,12 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
             leg_b = -1
         ax = q_legs[leg_a, 0]
         ay = q_legs[leg_a, 2]
+        drx = dry = 0.0
         if leg_b >= 0:
             bx = q_legs[leg_b, 0]
             by = q_legs[leg_b, 2]
         else:
-            bx, by, _, _ = attachment_point(model, body_q, attach)
+            bx, by, drx, dry = attachment_point(free_body, offsets, model.fixed_attachments, body_q, attach)
         fx, fy = spring_force(ax, ay, bx, by, k_s, rest, stiffness)
         leg_force[leg_a, 0] += fx
         leg_force[leg_a, 2] += fy
@@ -356,7 +366,7 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
         elif free_body:
             # the reaction -F on the attachment point B has dF_B/dB = K as well
             add_point_force_on_body(
-                body_q, model.attachment_offsets[attach, 0], model.attachment_offsets[attach, 1],
+                body_q, offsets[attach, 0], offsets[attach, 1],
                 -fx, -fy, stiffness, body_force, interface_dq.corner, with_jacobian,
             )
         if with_jacobian:
@@ -377,7 +387,6 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
             if leg_b < 0 and free_body:
                 # force on the leg depends on the body through the attachment point:
                 # dF_leg/dq_b = -K dB/dq_b, and the reaction on the body: dQ/dp_leg = -(dB/dq_b)^T K
-                _, _, drx, dry = attachment_point(model, body_q, attach)
                 for i in range(2):
                     row = base_position_slot(p, leg_a, i)
                     interface_dq.cols[row, 0] -= stiffness[i, 0]
@@ -393,9 +402,9 @@ def leg_accelerations(model, leg_force, leg_gradients):
     """Solve (rho M + lambda G G^T) a = F on each leg's free unknowns by the Woodbury
     identity with the precomputed (rho M)^-1: O(C m^2) per leg instead of an LU.
     Returns full (N, 4n) accelerations (zero on clamped unknowns)."""
-    m = leg_dofs(model)
+    m = model.leg_unknowns
     f0 = model.first_dof
-    free = m - f0
+    free = model.free_unknowns
     constraints = leg_gradients.shape[1]
     inverse = model.free_mass_inverse
     acceleration = np.zeros((model.legs, m))
@@ -439,6 +448,12 @@ def leg_accelerations(model, leg_force, leg_gradients):
 
 
 @njit(cache=True)
+def body_inertia(mass, inertia, a):
+    """Entry a of the body's diagonal mass matrix (m, m, I)."""
+    return inertia if a == 2 else mass
+
+
+@njit(cache=True)
 def free_contacts(model):
     """Contact mode array meaning 'decide every contact from the state'."""
     return np.full(model.legs + 2, -1, dtype=np.int8)
@@ -453,7 +468,7 @@ def rhs(model, inputs, y):
 @njit(cache=True)
 def rhs_in_mode(model, inputs, y, contact_mode):
     """:func:`rhs` with the contact set held as given by ``contact_mode``."""
-    free, body, nq = state_sizes(model)
+    free, body, nq = model.free_unknowns, model.body_unknowns, model.position_unknowns
     f0 = model.first_dof
     evaluation = evaluate(model, inputs, y, False, contact_mode)
     acceleration = leg_accelerations(model, evaluation.leg_force, evaluation.leg_gradients)
@@ -463,15 +478,9 @@ def rhs_in_mode(model, inputs, y, contact_mode):
         for i in range(free):
             out[nq + k * free + i] = acceleration[k, f0 + i]
     if body == 3:
-        inertia = body_inertia_diagonal(model)
         for a in range(3):
-            out[nq + model.legs * free + a] = evaluation.body_force[a] / inertia[a]
+            out[nq + model.legs * free + a] = evaluation.body_force[a] / body_inertia(model.body_mass, model.body_inertia, a)
     return out
-
-
-@njit(cache=True)
-def body_inertia_diagonal(model):
-    return np.array([model.body_mass, model.body_mass, model.body_inertia])
 
 
 BASE_SLOPES = (1, 3)  # local indices of X'(0), Y'(0), where base moments act (Eq. 3.25)
@@ -519,7 +528,7 @@ def newton_blocks(model, inputs, y, contact_mode):
             q_legs[k], acceleration[k], model.x_dofs, model.y_dofs, model.qp_weight, model.dphi,
             model.slope_element, model.constraint_elements, model.penalty_lambda, leg_dq[k],
         )
-    _, _, border = interface_size(model)
+    border = model.body_unknowns
     return NewtonBlocks(
         np.ascontiguousarray(evaluation.leg_mass[:, f0:, f0:]),
         np.ascontiguousarray(evaluation.leg_dv[:, f0:, f0:]),
@@ -545,7 +554,8 @@ def base_actuation_jacobian(model, inputs, y):
     reaction_dv = np.zeros((legs, 2))
     if model.first_dof != 0 or not (model.has_base_moment or model.has_rate_control):
         return BaseActuationJacobian(dq, dv, reaction_dq, reaction_dv)
-    free, _, nq = state_sizes(model)
+    free, nq = model.free_unknowns, model.position_unknowns
+    reaction = has_reaction_jacobian(model)
     force = np.zeros(4)
     local_dq = np.zeros((4, 4))
     local_dv = np.zeros((4, 4))
@@ -563,7 +573,7 @@ def base_actuation_jacobian(model, inputs, y):
             for b in range(2):
                 dq[k, a, b] = local_dq[BASE_SLOPES[a], BASE_SLOPES[b]]
                 dv[k, a, b] = local_dv[BASE_SLOPES[a], BASE_SLOPES[b]]
-        if has_reaction_jacobian(model):
+        if reaction:
             # F_theta = -M0 r2 with r2 = X'(0)^2 + Y'(0)^2 (base_moment_reaction)
             moment = inputs.base_moment[k] if model.has_base_moment else 0.0
             r2 = q[1] * q[1] + q[3] * q[3]
@@ -617,9 +627,8 @@ def newton_factor(model, blocks, c):
                              -(0.0 * c + stiffness.corner), stiffness.kl, stiffness.ku)
     add_leg_schur(interface, legs)
     if interface.corner.shape[0] > 0:
-        inertia = body_inertia_diagonal(model)
         for a in range(3):
-            interface.corner[a, a] += c * c * inertia[a]
+            interface.corner[a, a] += c * c * body_inertia(model.body_mass, model.body_inertia, a)
             for b in range(3):
                 interface.corner[a, b] -= c * blocks.body_dv[a, b]
     return factor_interface(model, e_legs, legs, interface, c, blocks.base)
@@ -667,9 +676,10 @@ def newton_solve(model, blocks, factor, c, b):
 
     With J = [[0, I], [A_q, A_v]]: E(c) x_q = M (b_v + c b_q) - D b_q, x_v = c x_q - b_q.
     """
-    free, body, nq = state_sizes(model)
+    free, body, nq = model.free_unknowns, model.body_unknowns, model.position_unknowns
     legs = model.legs
-    p, n_band, _ = interface_size(model)
+    p = model.interface.shape[0]
+    n_band = legs * p
     dtype = factor.e_legs.dtype
     rhs_legs = np.zeros((legs, free), dtype=dtype)
     rhs_interface = np.zeros(n_band + body, dtype=dtype)
@@ -687,10 +697,9 @@ def newton_solve(model, blocks, factor, c, b):
         for j in range(p):
             rhs_interface[k * p + j] = rhs_legs[k, model.interface[j]]
     if body == 3:
-        inertia = body_inertia_diagonal(model)
         o = legs * free
         for a in range(3):
-            acc = inertia[a] * (b[nq + o + a] + c * b[o + a])
+            acc = body_inertia(model.body_mass, model.body_inertia, a) * (b[nq + o + a] + c * b[o + a])
             for j in range(3):
                 acc -= blocks.body_dv[a, j] * b[o + j]
             rhs_interface[n_band + a] = acc
@@ -756,8 +765,7 @@ def dense_jacobian(model, inputs, y):  # noqa: C901 (assembles every block of Ne
     for i in range(nq):
         jac[i, nq + i] = 1.0
     f0 = model.first_dof
-    column_force = np.zeros((legs, leg_dofs(model)))
-    inertia = body_inertia_diagonal(model)
+    column_force = np.zeros((legs, model.leg_unknowns))
     for half in range(2):
         source = d_q if half == 0 else d_v
         for col in range(nq):
@@ -770,7 +778,7 @@ def dense_jacobian(model, inputs, y):  # noqa: C901 (assembles every block of Ne
                     jac[nq + k * free + i, half * nq + col] = acceleration[k, f0 + i]
             for a in range(body):
                 row = legs * free + a
-                jac[nq + row, half * nq + col] = source[row, col] / inertia[a]
+                jac[nq + row, half * nq + col] = source[row, col] / body_inertia(model.body_mass, model.body_inertia, a)
     return jac
 
 
@@ -788,8 +796,8 @@ def contact_gaps(model, y):
     gaps = np.full(model.legs + 2, -1.0)
     if not model.has_tip_contact:
         return gaps
-    free, body, nq = state_sizes(model)
-    tip = leg_dofs(model) - 4 - model.first_dof
+    free = model.free_unknowns
+    tip = model.leg_unknowns - 4 - model.first_dof
     for k in range(model.legs):
         depth, _, _ = penetration(y[k * free + tip], y[k * free + tip + 2], model.terrain)
         gaps[k] = depth

@@ -21,7 +21,7 @@ from ..physics.contact import penetration
 from ..physics.filament import internal_shear_power
 from ..physics.inextensibility import inextensibility_measure, local_stretch
 from ..radau import OK
-from ..system import Inputs, contact_flags, integrate_robot, leg_dofs, state_sizes
+from ..system import Inputs, contact_flags, integrate_robot
 
 MOMENT, SHEAR, RATE = 0, 1, 2  # ControlLayout.action_mode
 HEALTHY, FLIPPED, CRUSHED, OVERSTRETCHED = 0, 1, 2, 3  # StepOutcome.health
@@ -107,7 +107,7 @@ def actuation_power(model, inputs, action_mode, y):
     base moments max(M0 (psidot(0) - thetadot), 0) (the relative rate when the motor sits in
     the body, ``reaction_on_body``; Eqs. 3.21, 3.25), internal shear max(a int F kappadot ds, 0)
     (Eq. 3.13). The env's legs have free bases, so each leg's unknowns are a slice of y."""
-    free, body, nq = state_sizes(model)
+    free, body, nq = model.free_unknowns, model.body_unknowns, model.position_unknowns
     body_rate = 0.0
     if body == 3 and model.reaction_on_body:
         body_rate = y[2 * nq - 1]
@@ -131,7 +131,7 @@ def actuation_power(model, inputs, action_mode, y):
 @njit(cache=True)
 def observe(model, layout, y, observation, basal_angles, tip_contact):
     """Fill the observation (layout: see CiliaBotEnv), the basal angles and contact flags."""
-    free, body, nq = state_sizes(model)
+    free, nq = model.free_unknowns, model.position_unknowns
     legs = model.legs
     f0 = model.first_dof
     flags = contact_flags(model, y)
@@ -152,7 +152,7 @@ def observe(model, layout, y, observation, basal_angles, tip_contact):
     for a in range(3):
         observation[i + 2 + a] = y[nq + b + a]
     i += 5
-    tip = leg_dofs(model) - 4
+    tip = model.leg_unknowns - 4
     if layout.include_tips:
         for k in range(legs):
             observation[i + k] = layout.terrain_x - y[k * free - f0 + tip]
@@ -167,8 +167,8 @@ def observe(model, layout, y, observation, basal_angles, tip_contact):
 @njit(cache=True)
 def leg_measures(model, layout, y):
     """(max |V| over legs (Eq. 3.40), max local stretch | |r'| - 1 | over legs and s)."""
-    free, _, _ = state_sizes(model)
-    m = leg_dofs(model)
+    free = model.free_unknowns
+    m = model.leg_unknowns
     q = np.empty(m)
     worst_v = 0.0
     worst_stretch = 0.0
@@ -182,7 +182,7 @@ def leg_measures(model, layout, y):
 
 @njit(cache=True)
 def body_health(model, layout, y, max_stretch):
-    free, body, _ = state_sizes(model)
+    free, body = model.free_unknowns, model.body_unknowns
     if body == 3:
         body_q = y[model.legs * free:model.legs * free + 3]
         if abs(body_q[2]) > np.pi / 2:
@@ -227,7 +227,7 @@ def step_robot(model, base_inputs, layout, options, t, y, h_abs, action, stats):
     ((STATS_FIELDS,) int64, e.g. the episode's counts)."""
     action, clipped = clipped_action(action)
     inputs = control_inputs(base_inputs, layout, action)
-    free, body, nq = state_sizes(model)
+    free, body = model.free_unknowns, model.body_unknowns
     samples = t + layout.sample_offsets
     samples[-1] = t + layout.control_dt
     progress = np.zeros(1)
