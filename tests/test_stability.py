@@ -19,7 +19,6 @@ import pytest
 from benchmarks.validation.stability import (
     Case, build_case_scene, chattering_cases, extreme_cases, run_case, warm_up, with_moments,
 )
-from cilia_gym import build_scene
 from cilia_gym.solver import RadauSolver, SimulationDiverged
 
 WALL = 60.0  # per case; every case here takes ~1 s
@@ -76,23 +75,6 @@ def test_ten_percent_initial_penetration_recovers():
     assert_clean(r, stretch_bound=0.2)
     assert r["max_tip_penetration"] == pytest.approx(0.1, abs=1e-9)  # the start is the worst
     assert r["final_tip_penetration"] < 0.081
-
-
-@pytest.mark.parametrize("scene, overrides", [
-    ("internally_driven", {"shear.density": 500.0}),
-    ("thesis", {"controller.mode": "none", "shear.enabled": True, "shear.density": 500.0,
-                "robot.initial_state": "straight", "robot.start_angle": 90.0}),
-])
-def test_straight_leg_internal_shear_is_finite(scene, overrides):
-    """kappa = 0 on a straight leg: the thesis' |r''| form divides by zero there; the signed
-    curvature gives a finite force that bends the leg."""
-    s = build_scene(scene, overrides)
-    f = s.rhs(s.y0)
-    assert np.all(np.isfinite(f))
-    nq = s.n_positions
-    assert np.max(np.abs(f[nq:])) > 0  # the shear acts at t = 0
-    no_shear = build_scene(scene, {**overrides, "shear.enabled": False})
-    assert not np.allclose(f, no_shear.rhs(no_shear.y0))
 
 
 @pytest.mark.slow

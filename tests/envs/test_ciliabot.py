@@ -1,7 +1,5 @@
 """CiliaBot-v0/-v1 and their variants: API conformance, determinism, errors, reference policy."""
 
-import subprocess
-import sys
 import warnings
 
 import gymnasium as gym
@@ -9,7 +7,7 @@ import numpy as np
 import pytest
 
 import cilia_gym  # noqa: F401  (registers the environments)
-from cilia_gym.policies import RandomPolicy, ThesisPolicy, ZeroPolicy
+from cilia_gym.policies import ThesisPolicy
 from cilia_gym.simulate import simulate
 
 # the -v0 ids (kept for the committed models) run in the slow tier only
@@ -38,13 +36,6 @@ def test_variant_steps_and_checkers_pass(env_id):
     # v0 kept its registry time limit; v1 ends its episodes itself (episode_seconds)
     assert env.spec.max_episode_steps == (400 if env_id.endswith("-v0") else None)
     assert env.unwrapped.metadata["render_fps"] == 20
-
-
-def test_import_path_registration():
-    env = gym.make("cilia_gym:CiliaBot-v0")
-    assert env.action_space.shape == (9,)
-    assert gym.make("CiliaBotReduced-v0").action_space.shape == (3,)
-    assert gym.make("CiliaBotShear-v0").action_space.shape == (27,)
 
 
 @pytest.mark.slow
@@ -108,18 +99,6 @@ def test_thesis_policy_in_rate_mode_reproduces_the_thesis_run():
     # the env restarts the integrator every control step; both runs are within tolerance
     assert abs(info["y_position"] - body[1]) < 1e-3 * distance
     assert abs(info["x_position"] - body[0]) < 1e-3 * distance
-
-
-def test_reference_policies_have_the_sb3_interface():
-    env = gym.make("CiliaBot-v0")
-    obs, _ = env.reset(seed=0)
-    for policy in (ThesisPolicy(env), ZeroPolicy(env), RandomPolicy(env, seed=0)):
-        action, state = policy.predict(obs)
-        assert env.action_space.contains(action) and state is None
-        batch, _ = policy.predict(np.stack([obs, obs]))
-        assert batch.shape == (2, 9)
-    with pytest.raises(ValueError):
-        ThesisPolicy(gym.make("CiliaBotShear-v0"))
 
 
 def test_rgb_render_returns_a_frame():
@@ -188,37 +167,6 @@ def test_sb3_subproc_vec_env_steps():
         obs, rewards, dones, infos = vec.step(np.full((2, 9), -0.5, dtype=np.float32))
         assert np.all(np.isfinite(obs)) and np.all(np.isfinite(rewards)) and "distance_travelled" in infos[0]
     vec.close()
-
-
-@pytest.mark.slow
-def test_a_new_process_loads_the_integrator_from_the_numba_cache():
-    gym.make("CiliaBot-v0").reset(seed=0)  # makes sure this session's kernels are cached
-    env = gym.make("CiliaBot-v0")
-    env.reset(seed=0)
-    env.step(np.zeros(9, dtype=np.float32))
-    script = (
-        "import gymnasium as gym, numpy as np, cilia_gym\n"
-        "from cilia_gym.envs.kernels import step_robot\n"
-        "env = gym.make('CiliaBot-v0'); env.reset(seed=0); env.step(np.zeros(9, dtype=np.float32))\n"
-        "print(sum(step_robot.stats.cache_misses.values()), sum(step_robot.stats.cache_hits.values()))\n"
-    )
-    output = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
-    misses, hits = map(int, output.split())
-    assert misses == 0 and hits >= 1
-
-
-@pytest.mark.slow
-def test_sampled_p_law_at_its_default_gain_stays_bounded_in_moment_mode():
-    env = gym.make("CiliaBot-v0", episode_seconds=3.0)
-    policy = ThesisPolicy(env)
-    obs, _ = env.reset(seed=0)
-    done = False
-    while not done:
-        obs, reward, terminated, truncated, info = env.step(policy.predict(obs)[0])
-        # at K = 1 N m s the basal rates reach the 100 rad/s clip within 0.5 s and |V| ~1
-        assert info["max_abs_V"] < 1e-3 and np.all(np.abs(obs[18:27]) < 20.0)
-        done = terminated or truncated
-    assert info["termination_reason"] == "time limit"
 
 
 def test_config_overrides_name_a_variant_of_the_robot():

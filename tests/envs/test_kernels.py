@@ -1,4 +1,8 @@
-"""The env's step kernels (envs/kernels.py) against independent numpy formulas."""
+"""The env's step kernels (envs/kernels.py): against independent numpy formulas, and
+loaded from numba's cache by a new process."""
+
+import subprocess
+import sys
 
 import gymnasium as gym
 import numpy as np
@@ -90,3 +94,20 @@ def test_clipped_action_clips_into_unit_box_and_counts():
     np.testing.assert_array_equal(clipped, [-1.0, -1.0, 0.5, 1.0, 1.0])
     assert count == 2
     np.testing.assert_array_equal(action, [-3.0, -1.0, 0.5, 1.0, 1.0 + 1e-12])  # the caller's array is kept
+
+
+@pytest.mark.slow
+def test_a_new_process_loads_the_integrator_from_the_numba_cache():
+    gym.make("CiliaBot-v0").reset(seed=0)  # makes sure this session's kernels are cached
+    env = gym.make("CiliaBot-v0")
+    env.reset(seed=0)
+    env.step(np.zeros(9, dtype=np.float32))
+    script = (
+        "import gymnasium as gym, numpy as np, cilia_gym\n"
+        "from cilia_gym.envs.kernels import step_robot\n"
+        "env = gym.make('CiliaBot-v0'); env.reset(seed=0); env.step(np.zeros(9, dtype=np.float32))\n"
+        "print(sum(step_robot.stats.cache_misses.values()), sum(step_robot.stats.cache_hits.values()))\n"
+    )
+    output = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
+    misses, hits = map(int, output.split())
+    assert misses == 0 and hits >= 1

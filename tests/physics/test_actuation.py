@@ -1,13 +1,26 @@
-"""Base moments and the P-law (physics/actuation.py): the reaction on the body."""
+"""Base moments and the P-law (physics/actuation.py): the sign of a base moment and the
+reaction on the body."""
 
 import numpy as np
 import pytest
 
 from cilia_gym import build_scene
 from cilia_gym.energy import angular_momentum
+from cilia_gym.scene import basal_angles
 from cilia_gym.solver import RadauSolver
 from cilia_gym.system import contact_gaps, dense_jacobian
 from cilia_gym.testing import finite_difference_jacobian
+
+
+def test_positive_base_moment_increases_the_basal_angle():
+    scene = build_scene("thesis", ["controller.mode=none", "body.mode=clamped", "terrain.enabled=false", "gravity.g=0"])
+    model = scene.model._replace(has_base_moment=True)
+    inputs = scene.inputs._replace(base_moment=np.full(9, 2.0))
+    solver = RadauSolver(model, inputs, 0.0, scene.y0, rtol=1e-6, atol=1e-9)
+    y = solver.advance(0.05, [0.05])[0]
+    change = np.angle(np.exp(1j * (basal_angles(scene.legs_state(y)[0]) - basal_angles(scene.legs_state(scene.y0)[0]))))
+    assert np.all(change > 1e-4)
+
 
 # a free robot in the air: no terrain, gravity or viscous damping, so only the base
 # moments can change its angular momentum

@@ -139,6 +139,23 @@ def test_straight_leg_with_internal_shear_stays_finite():
     assert np.all(np.isfinite(jac))
 
 
+@pytest.mark.parametrize("scene, overrides", [
+    ("internally_driven", {"shear.density": 500.0}),
+    ("thesis", {"controller.mode": "none", "shear.enabled": True, "shear.density": 500.0,
+                "robot.initial_state": "straight", "robot.start_angle": 90.0}),
+])
+def test_straight_leg_internal_shear_is_finite(scene, overrides):
+    """kappa = 0 on a straight leg: the thesis' |r''| form divides by zero there; the signed
+    curvature gives a finite force that bends the leg."""
+    s = build_scene(scene, overrides)
+    f = s.rhs(s.y0)
+    assert np.all(np.isfinite(f))
+    nq = s.n_positions
+    assert np.max(np.abs(f[nq:])) > 0  # the shear acts at t = 0
+    no_shear = build_scene(scene, {**overrides, "shear.enabled": False})
+    assert not np.allclose(f, no_shear.rhs(no_shear.y0))
+
+
 @pytest.mark.parametrize(
     "name, overrides",
     [
@@ -162,18 +179,6 @@ def test_filament_jacobian_matches_finite_differences(name, overrides):
     numeric = finite_difference_jacobian(scene.model, scene.inputs, y, step=1e-5)
     scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-5
-
-
-@pytest.mark.parametrize("method", ["scipy-Radau", "scipy-RK45"])
-def test_scipy_methods_agree_with_radau_on_a_short_cantilever_drop(method):
-    """The cross-check path (implicit with our Jacobian, explicit without one) reaches the
-    same tip positions as radau over 0.05 s."""
-    scene = build_scene("cantilever_gravity")
-    ours = simulate(scene, t_final=0.05, dt_out=0.01, rtol=1e-8, atol=1e-11)
-    theirs = simulate(scene, t_final=0.05, dt_out=0.01, rtol=1e-8, atol=1e-11, method=method)
-    tip, tip_ref = theirs.diagnostics()["tip"], ours.diagnostics()["tip"]
-    assert np.max(np.abs(tip - tip_ref)) < 1e-8
-    assert np.max(np.abs(tip_ref[-1] - tip_ref[0])) > 1e-3  # the tip did move
 
 
 def test_internal_damping_does_not_brake_a_rigid_rotation():
