@@ -18,7 +18,10 @@ problems of the tests.
 Beyond scipy's Radau:
 
 * RADAU5's rules for the first step after a (re)start or an event: the error estimate is
-  filtered a second time, and a rejection shrinks the step tenfold.
+  filtered a second time, and a rejection shrinks the step tenfold. We apply the tenfold
+  shrink to a Newton failure there too, and only a Newton failure of a step that continues
+  a smooth solution caps the later steps (the Newton cap): at a restart the failure
+  reflects the jump of the inputs or the switch, not the step the nonlinearity allows.
 * The Newton matrix may be *refreshed* at every iterate (the system's ``refresh``): the robot
   re-evaluates only the P-law's Jacobian there, which costs a refactorization of a small
   interface system, not of the whole matrix.
@@ -655,8 +658,11 @@ def adaptive(model, inputs, t, y, t_end, t_out, options, h_abs, progress, out, f
             if status != OK:
                 break
             if not solution.converged:
-                newton_cap = NEWTON_CAP_SHRINK * h
-                h_abs *= 0.5
+                if have_dense:  # see the module docstring: only a smooth step sets the cap
+                    newton_cap = NEWTON_CAP_SHRINK * h
+                    h_abs *= 0.5
+                else:
+                    h_abs *= FIRST_STEP_REJECTION_FACTOR
                 factor_h = -1.0
                 rejected_newton += 1
                 continue

@@ -350,15 +350,17 @@ def main() -> None:
                   "| env steps/s | old / new (env steps/s) |", "|---|---|---|---|---|---|---|"]
         for mode in ("moment", "shear", "rate"):
             result = measure(both, {"part": "random", "mode": mode}, args.repeats, 900)
-            kv = measure(new_only, {"part": "random", "mode": mode, "internal_damping": KV}, args.repeats, 900)["new"]
+            kv = measure(both, {"part": "random", "mode": mode, "internal_damping": KV}, args.repeats, 900)
             label = {"moment": "base moments +-10 N m", "shear": "shear +-500 N/m", "rate": "rate targets +-1 rad/s"}[mode]
-            for code, row, c in (("old", result["old"], 0.0), ("new", result["new"], 0.0), ("new", kv, KV)):
-                speedup = ratio(result["old"], row, "env_steps_per_s")
-                speedup = f"{1 / float(speedup):.2f}" if speedup != "-" else "-"  # env steps/s: higher is better
-                lines.append(f"| {label} | {code} | {c:g} | {cell(row, 'integrator_steps_per_env_step')} "
-                             f"| {cell(row, 'rejected_per_env_step')} | {cell(row, 'env_steps_per_s')} "
-                             f"| {speedup if code == 'new' else ''} |")
-            print("\n".join(lines[-3:]), flush=True)
+            for c, pair in ((0.0, result), (KV, kv)):
+                for code in ("old", "new"):
+                    row = pair[code]
+                    speedup = ratio(pair["old"], row, "env_steps_per_s")
+                    speedup = f"{1 / float(speedup):.2f}" if speedup != "-" else "-"  # env steps/s: higher is better
+                    lines.append(f"| {label} | {code} | {c:g} | {cell(row, 'integrator_steps_per_env_step')} "
+                                 f"| {cell(row, 'rejected_per_env_step')} | {cell(row, 'env_steps_per_s')} "
+                                 f"| {speedup if code == 'new' else ''} |")
+            print("\n".join(lines[-4:]), flush=True)
         lines.append("")
 
     if "kernels" in parts:
