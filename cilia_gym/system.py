@@ -683,12 +683,15 @@ def newton_solve(model, blocks, factor, c, b):
     dtype = factor.e_legs.dtype
     rhs_legs = np.zeros((legs, free), dtype=dtype)
     rhs_interface = np.zeros(n_band + body, dtype=dtype)
+    velocity_part = np.empty(free, dtype=dtype)  # b_v + c b_q of one leg
     for k in range(legs):
         o = k * free
+        for j in range(free):
+            velocity_part[j] = b[nq + o + j] + c * b[o + j]
         for i in range(free):
             acc = 0.0 * c
             for j in range(free):
-                acc += blocks.leg_mass[k, i, j] * (b[nq + o + j] + c * b[o + j]) - blocks.leg_dv[k, i, j] * b[o + j]
+                acc += blocks.leg_mass[k, i, j] * velocity_part[j] - blocks.leg_dv[k, i, j] * b[o + j]
             rhs_legs[k, i] = acc
         if model.has_rate_control:
             for a in range(2):
