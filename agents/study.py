@@ -155,13 +155,16 @@ def load_curves(directories: list[Path]) -> list[Curve]:
             (directory / "eval").glob("evaluations_until_*.npz"),
             key=lambda path: int(path.stem.rsplit("_", 1)[1])) + [directory / "eval" / "evaluations.npz"]
         timesteps, returns = [], []
+        last = -1  # the last timestep kept so far
         for path in filter(Path.is_file, paths):
             # evaluations_until_<N>: only up to N (a run resumed at N dropped what came after)
             until = int(path.stem.rsplit("_", 1)[1]) if path.stem.startswith("evaluations_until_") else np.inf
             with np.load(path) as data:
-                keep = (data["timesteps"] <= until) & (data["timesteps"] > (timesteps[-1][-1] if timesteps else -1))
+                keep = (data["timesteps"] <= until) & (data["timesteps"] > last)
                 timesteps.append(data["timesteps"][keep])
                 returns.append(data["results"].mean(axis=1)[keep])
+            if timesteps[-1].size:
+                last = timesteps[-1][-1]
         if timesteps:
             steps = np.concatenate(timesteps)
             curves.append(Curve(directory.name, steps, np.concatenate(returns), wall_clock_hours(directory, steps)))

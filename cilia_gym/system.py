@@ -118,11 +118,6 @@ class Inputs(NamedTuple):
 
 
 @njit(cache=True)
-def leg_dofs(model):
-    return model.leg_unknowns
-
-
-@njit(cache=True)
 def state_sizes(model):
     """(free unknowns per leg, body unknowns, nq)."""
     return model.free_unknowns, model.body_unknowns, model.position_unknowns
@@ -191,9 +186,7 @@ def interface_size(model):
 
 @njit(cache=True)
 def empty_interface(model, with_jacobian, dtype):
-    p = model.interface.shape[0]
-    n_band = model.legs * p
-    border = model.body_unknowns
+    p, n_band, border = interface_size(model)
     if not with_jacobian:
         return bordered_zeros(0, 0, 0, 0, dtype)
     # neighbouring legs couple through their base positions only: bandwidth 2p - 1
@@ -678,8 +671,7 @@ def newton_solve(model, blocks, factor, c, b):
     """
     free, body, nq = model.free_unknowns, model.body_unknowns, model.position_unknowns
     legs = model.legs
-    p = model.interface.shape[0]
-    n_band = legs * p
+    p, n_band, _ = interface_size(model)
     dtype = factor.e_legs.dtype
     rhs_legs = np.zeros((legs, free), dtype=dtype)
     rhs_interface = np.zeros(n_band + body, dtype=dtype)
