@@ -204,6 +204,9 @@ class ContactConfig(_Section):
     KEY: ClassVar[str] = "contact"
     epsilon: float = _param(1000.0, "N/m", "ε", "Penalty constant on the normal force", POSITIVE)
     nu: float = _param(200.0, "N s/m", "ν", "Penalty constant on the frictional force", NONNEGATIVE)
+    friction_depth: float = _param(0.0, "m", "—", "Depth over which the tip friction ramps in (0 = the "
+                                   "thesis' step at the surface; a deviation, see physics/contact.py)",
+                                   NONNEGATIVE)
     body: bool = _param(True, "—", "—", "Body/terrain contact at P1/P2")
 
 

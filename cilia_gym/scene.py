@@ -283,6 +283,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         terrain=np.array([config.terrain.x]),
         contact_epsilon=config.contact.epsilon,
         contact_nu=config.contact.nu,
+        contact_friction_depth=config.contact.friction_depth,
         has_springs=not clamped,
         alpha=config.springs.alpha,
         alpha_length=config.springs.alpha_length,

@@ -84,6 +84,7 @@ class Model(NamedTuple):
     terrain: np.ndarray
     contact_epsilon: float
     contact_nu: float
+    contact_friction_depth: float  # 0 = the thesis' friction step (physics/contact.py)
     has_springs: bool
     alpha: float
     alpha_length: float
@@ -267,7 +268,7 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):  # noqa: C901 (one 
         if model.has_tip_contact:
             fx, fy, touching = tip_contact_force(
                 q[tip], q[tip + 2], v[tip], v[tip + 2], model.terrain,
-                model.contact_epsilon, model.contact_nu, contact_mode[k], d_pos, d_vel,
+                model.contact_epsilon, model.contact_nu, model.contact_friction_depth, contact_mode[k], d_pos, d_vel,
             )
             tip_contact[k] = touching
             if touching:

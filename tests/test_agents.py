@@ -105,11 +105,11 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v1_ppo_full_rate": ("CiliaBotRate-v1", 9), "v1_ppo_full_moment": ("CiliaBot-v1", 9),
         "v1_ppo_reduced3_rate": ("CiliaBotRate-v1", 3), "v1_ppo_reduced5_rate": ("CiliaBotRate-v1", 5),
         "v1_ppo_reduced3_moment": ("CiliaBotReduced-v1", 3), "v1_ppo_energy_rate": ("CiliaBotRate-v1", 9),
-        "v1_ppo_shear": ("CiliaBotShear-v1", 27),
+        "v1_ppo_shear": ("CiliaBotShear-v1", 27), "v2_ppo_full_rate": ("CiliaBotRate-v2", 9),
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
-               **{name: (128, 256, 0.99) for name in expected if name.startswith("v1_")}}
+               **{name: (128, 256, 0.99) for name in expected if name.startswith(("v1_", "v2_"))}}
     assert sorted(study.STUDIES) == sorted(expected)
     for name in expected:
         hp = train.load_hyperparams(AGENT_CONFIG, name)
@@ -118,7 +118,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         model = PPO(env=env, **hp.model_kwargs)
         assert (hp.env_id, env.action_space.shape[0]) == expected[name], name
         n_steps, batch_size, gamma = rollout.get(name, (512, 128, 0.99))
-        n_envs = 16 if name.startswith("v1_") else 2
+        n_envs = 16 if name.startswith(("v1_", "v2_")) else 2
         assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (n_envs, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
         assert model.use_sde == (name == "ppo_full_rate_sde"), name

@@ -134,12 +134,21 @@ class CiliaBotEnv(gym.Env, EzPickle):
         (one per element) (``penalty.mode``; None = the config's). Under random actions
         the global penalty lets legs stretch locally beyond 5 % within seconds even at
         5 N m (``python -m benchmarks.validation.moment_envelope``); the -v1 ids set "local".
+    friction_depth: depth [m] over which the tip friction ramps in (``contact.friction_depth``;
+        None = the config's, 0 in the thesis scene: the thesis' step at the surface). With the
+        step a tip dragged along the terrain can chatter on it, hundreds of contact switches
+        per control step (``python -m benchmarks.studies.friction_ramp``); the -v2 ids set 1e-3.
     render_mode: None, "rgb_array" or "human".
     config_overrides: dotted config keys applied to ``config``, e.g.
         ``{"springs.alpha": 50.0}`` (JSON-friendly, so training and evaluation files can
         name a variant of the thesis robot).
 
     ## Version History
+    * v2: the tip friction ramps in over the first millimetre of depth (``friction_depth=1e-3``)
+      instead of switching on at the surface; otherwise as v1. Under the policy a PPO run
+      learned on CiliaBotRate-v1 this halves the integrator steps per env step (the chatter of
+      grazing tips is gone); the thesis run's distance changes by -8e-5 of itself
+      (``python -m benchmarks.studies.friction_ramp``).
     * v1: base moments react on the body (``reaction_on_body=True``); Kelvin-Voigt
       damping of the legs (``internal_damping=1e-3`` s); the local penalty
       (``penalty_mode="local"``); ``max_moment`` 40 N m (inside the valid envelope; with
@@ -181,6 +190,7 @@ class CiliaBotEnv(gym.Env, EzPickle):
         internal_damping: float | None = None,
         reaction_on_body: bool | None = None,
         penalty_mode: str | None = None,
+        friction_depth: float | None = None,
         render_mode: str | None = None,
         config_overrides: dict[str, Any] | None = None,
     ):
@@ -188,7 +198,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
             self, config, action_mode, actuated_legs, control_dt, episode_seconds, max_moment, max_shear,
             max_rate, shear_nodes, forward_reward_weight, ctrl_cost_weight, include_tips, include_contacts,
             reset_noise_scale, rtol, atol, max_body_penetration, max_leg_stretch, work_samples,
-            velocity_error_time, fixed_substeps, internal_damping, reaction_on_body, penalty_mode, render_mode, config_overrides,
+            velocity_error_time, fixed_substeps, internal_damping, reaction_on_body, penalty_mode, friction_depth,
+            render_mode, config_overrides,
         )
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode: expected one of {tuple(ACTION_MODES)}, got {action_mode!r}")
@@ -207,8 +218,9 @@ class CiliaBotEnv(gym.Env, EzPickle):
             _finite(name, value)
         for name, value in (("reset_noise_scale", reset_noise_scale), ("velocity_error_time", velocity_error_time)):
             _nonnegative(name, value)
-        if internal_damping is not None:
-            _nonnegative("internal_damping", internal_damping)
+        for name, value in (("internal_damping", internal_damping), ("friction_depth", friction_depth)):
+            if value is not None:
+                _nonnegative(name, value)
         for name, value, low in (("shear_nodes", shear_nodes, 2), ("work_samples", work_samples, 2),
                                  ("fixed_substeps", fixed_substeps, 0)):
             if not isinstance(value, Integral) or isinstance(value, bool) or value < low:
@@ -231,6 +243,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
             overrides["actuation.reaction_on_body"] = bool(reaction_on_body)
         if penalty_mode is not None:
             overrides["penalty.mode"] = penalty_mode
+        if friction_depth is not None:
+            overrides["contact.friction_depth"] = float(friction_depth)
         scene = build_scene(base.override(overrides))
         model = scene.model._replace(has_base_moment=action_mode == "moment", has_shear=action_mode == "shear",
                                      has_rate_control=action_mode == "rate")

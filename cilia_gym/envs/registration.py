@@ -1,6 +1,6 @@
 """The registered CiliaBot ids (see the Version History in :class:`~cilia_gym.envs.ciliabot.CiliaBotEnv`).
 
-``-v1`` ids have a native vector env: ``gym.make_vec("CiliaBot-v1", num_envs=K,
+``-v1`` and ``-v2`` ids have a native vector env: ``gym.make_vec("CiliaBot-v1", num_envs=K,
 vectorization_mode="vector_entry_point")``. Worker processes that never import cilia_gym
 (e.g. SB3's ``SubprocVecEnv`` with the spawn/forkserver start methods) find the ids through
 the module prefix, ``"cilia_gym:CiliaBot-v1"`` (Gymnasium 1.x has no plugin entry points).
@@ -32,6 +32,8 @@ V0_KWARGS = {"control_dt": CONTROL_DT, "episode_seconds": EPISODE_SECONDS, "max_
              "max_leg_stretch": math.inf}
 # v1: motors in the body, Kelvin-Voigt damping, the local penalty (the class defaults do the rest)
 V1_KWARGS = {"internal_damping": 1e-3, "reaction_on_body": True, "penalty_mode": "local"}
+# v2: v1 with the tip friction ramped in over the first millimetre of depth
+V2_KWARGS = {**V1_KWARGS, "friction_depth": 1e-3}
 
 
 def register_envs() -> None:
@@ -39,7 +41,8 @@ def register_envs() -> None:
         if f"{name}-v0" not in registry:
             register(id=f"{name}-v0", entry_point=ENTRY_POINT,
                      max_episode_steps=int(round(EPISODE_SECONDS / CONTROL_DT)), kwargs={**actuation, **V0_KWARGS})
-        if f"{name}-v1" not in registry:
-            # the env ends its episodes itself after episode_seconds, whatever control_dt is
-            register(id=f"{name}-v1", entry_point=ENTRY_POINT, vector_entry_point=VECTOR_ENTRY_POINT,
-                     kwargs={**actuation, **V1_KWARGS})
+        # the env ends its episodes itself after episode_seconds, whatever control_dt is
+        for version, kwargs in (("v1", V1_KWARGS), ("v2", V2_KWARGS)):
+            if f"{name}-{version}" not in registry:
+                register(id=f"{name}-{version}", entry_point=ENTRY_POINT, vector_entry_point=VECTOR_ENTRY_POINT,
+                         kwargs={**actuation, **kwargs})

@@ -25,13 +25,21 @@ def penetration(x, y, terrain):
 
 
 @njit(cache=True)
-def tip_contact_force(x, y, vx, vy, terrain, epsilon, nu, mode, dforce_dpos, dforce_dvel):
+def tip_contact_force(x, y, vx, vy, terrain, epsilon, nu, friction_depth, mode, dforce_dpos, dforce_dvel):
     """Penalty contact at a leg tip (Eq. 3.22): normal eps*depth along the outward normal
     and viscous friction -nu*(tangential velocity) while the tip is in the terrain.
 
     On the thesis' flat terrain this is exactly F = (eps (X_terr - X), -nu Ydot). ``mode``
     -1 decides contact from the depth (X_tip >= X_terr, Eq. 3.22); 0/1 force it off/on,
     which the integrator uses to keep the right-hand side smooth within a step.
+
+    ``friction_depth`` d_f > 0 (a deviation from Eq. 3.22, ``contact.friction_depth``)
+    ramps the friction in over the first d_f of depth, nu w(depth / d_f) with the C1
+    smoothstep w(s) = s^2 (3 - 2 s) on [0, 1], instead of switching it on at depth 0. With the step, a tip dragged across the terrain
+    can have a sliding mode on the surface (friction on lifts it out, friction off lets it
+    fall back), which an event-driven integrator resolves as a chatter whose amplitude is the
+    switching hysteresis; the ramp is the standard regularisation of that discontinuity
+    (docs/model.md). 0 = the thesis' step.
     Returns (fx, fy, in_contact); the 2x2 derivatives treat the surface as locally flat.
     """
     depth, nx, ny = penetration(x, y, terrain)
@@ -42,17 +50,26 @@ def tip_contact_force(x, y, vx, vy, terrain, epsilon, nu, mode, dforce_dpos, dfo
     tx = -ny
     ty = nx  # unit tangent; friction uses it twice, so its orientation does not matter
     vt = vx * tx + vy * ty
-    fx = epsilon * depth * nx - nu * vt * tx
-    fy = epsilon * depth * ny - nu * vt * ty
+    friction = nu
+    dfriction_ddepth = 0.0
+    if friction_depth > 0.0:
+        if depth <= 0.0:
+            friction = 0.0  # a contact held on above the surface (see mode)
+        elif depth < friction_depth:
+            ramp = depth / friction_depth
+            friction = nu * ramp * ramp * (3.0 - 2.0 * ramp)
+            dfriction_ddepth = nu * 6.0 * ramp * (1.0 - ramp) / friction_depth
+    fx = epsilon * depth * nx - friction * vt * tx
+    fy = epsilon * depth * ny - friction * vt * ty
     # d depth / d(x, y) = -n (depth grows against the outward normal)
-    dforce_dpos[0, 0] = -epsilon * nx * nx
-    dforce_dpos[0, 1] = -epsilon * nx * ny
-    dforce_dpos[1, 0] = -epsilon * ny * nx
-    dforce_dpos[1, 1] = -epsilon * ny * ny
-    dforce_dvel[0, 0] = -nu * tx * tx
-    dforce_dvel[0, 1] = -nu * tx * ty
-    dforce_dvel[1, 0] = -nu * ty * tx
-    dforce_dvel[1, 1] = -nu * ty * ty
+    dforce_dpos[0, 0] = -epsilon * nx * nx + dfriction_ddepth * vt * tx * nx
+    dforce_dpos[0, 1] = -epsilon * nx * ny + dfriction_ddepth * vt * tx * ny
+    dforce_dpos[1, 0] = -epsilon * ny * nx + dfriction_ddepth * vt * ty * nx
+    dforce_dpos[1, 1] = -epsilon * ny * ny + dfriction_ddepth * vt * ty * ny
+    dforce_dvel[0, 0] = -friction * tx * tx
+    dforce_dvel[0, 1] = -friction * tx * ty
+    dforce_dvel[1, 0] = -friction * ty * tx
+    dforce_dvel[1, 1] = -friction * ty * ty
     return fx, fy, True
 
 

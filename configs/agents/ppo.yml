@@ -68,6 +68,12 @@ v1_ppo_shear:
   env: CiliaBotShear-v1
   description: internal shear densities only (3 control points per leg), no base moments
 
+# --- -v2 (v1 with the tip friction ramped in over 1 mm, no chatter of grazing tips): same budgets
+v2_ppo_full_rate:
+  <<: *v1
+  env: CiliaBotRate-v2
+  description: all 9 legs, the action is each leg's target basal rate (omega_i = action_i * 1 rad/s), tracked by the thesis P-law
+
 # --- the -v0 wave (committed models in agents/models/): 2 envs in subprocesses, 4e4-2e5 steps
 _v0: &v0
   <<: *ppo
