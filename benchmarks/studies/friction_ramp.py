@@ -16,7 +16,10 @@ ramp depth this study reports
   random actions, and on CiliaBot-v1 under random moments: env steps/s, integrator steps,
   contact switches and rejected steps per env step, the mean and the 99th percentile of the
   kernel time per env step. The trajectories differ between depths, so the counts compare
-  motions that differ at the level of the ramp's effect.
+  motions that differ at the level of the ramp's effect;
+* the PPO rollout's step with the most contact switches, replayed with each ramp depth and
+  contact hysteresis (``solver.contact_tolerance``) from 1e-6 to 1e-3 m: the chatter's
+  switches and its amplitude (the depth range of the chattering tip).
 
 Wall times are medians of ``--repeats`` runs. Result: ``benchmarks/results/friction_ramp.md``.
 """
@@ -35,7 +38,9 @@ import torch
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import ThesisPolicy
 from cilia_gym.scene import build_scene
+from cilia_gym.envs.kernels import clipped_action, control_inputs
 from cilia_gym.simulate import simulate
+from cilia_gym.system import contact_gaps, integrate_robot
 
 from ..common import announce_machine, log, write_report
 
@@ -78,15 +83,19 @@ def rollout(env_id: str, policy_name: str, depth: float, steps: int) -> dict:
     env.step(np.zeros(env.action_space.shape))  # load the kernels outside the timing
     observation, _ = env.reset(seed=1)
     kernel_ms, counts, speeds = [], np.zeros(4), []
+    worst = (-1, None, None)  # (contact switches, episode snapshot before the step, action)
     episodes = 0
     for _ in range(steps):
         action = policy(observation)
+        snapshot = sim.get_state()
         before = sim.solver_stats
         start = time.perf_counter()
         observation, _, terminated, truncated, info = env.step(action)
         kernel_ms.append(1e3 * (time.perf_counter() - start))
         after = sim.solver_stats
         speeds.append(info["forward_velocity"])
+        if after.contact_switches - before.contact_switches > worst[0]:
+            worst = (after.contact_switches - before.contact_switches, snapshot, np.array(action, dtype=float))
         counts += [after.steps - before.steps, after.contact_switches - before.contact_switches,
                    after.rejected_event - before.rejected_event, after.rejected_newton - before.rejected_newton]
         if terminated or truncated:
@@ -95,7 +104,26 @@ def rollout(env_id: str, policy_name: str, depth: float, steps: int) -> dict:
     kernel_ms = np.array(kernel_ms)
     return {"rate": steps / (kernel_ms.sum() / 1e3), "mean_ms": kernel_ms.mean(), "p99_ms": np.percentile(kernel_ms, 99),
             "steps": counts[0] / steps, "switches": counts[1] / steps, "rejected_event": counts[2] / steps,
-            "rejected_newton": counts[3] / steps, "episodes": episodes, "speed": float(np.mean(speeds))}
+            "rejected_newton": counts[3] / steps, "episodes": episodes, "speed": float(np.mean(speeds)), "worst": worst}
+
+
+def replay(snapshot: dict, action: np.ndarray, depth: float, hysteresis: float, leg: int | None = None,
+           samples: int = 5001) -> dict:
+    """One control step of CiliaBotRate-v1 from ``snapshot`` with friction ramp ``depth`` and
+    contact hysteresis ``hysteresis``: its counts, and the depth range and sign changes of
+    tip ``leg`` (None: the tip that changes sign most often) on ``samples`` dense-output times."""
+    sim = gym.make("CiliaBotRate-v1", config_overrides={"contact.friction_depth": depth}).unwrapped
+    inputs = control_inputs(sim._base_inputs, sim.layout, clipped_action(action)[0])
+    options = sim.options._replace(event_tolerance=hysteresis)
+    t0 = snapshot["time"]
+    times = t0 + np.linspace(0.0, sim.control_dt, samples)
+    result = integrate_robot(sim.scene.model, inputs, t0, snapshot["state"], t0 + sim.control_dt, times, options,
+                             snapshot["step_size"], np.zeros(1))
+    tips = np.array([contact_gaps(sim.scene.model, state)[:sim.scene.legs] for state in result.outputs])
+    changes = np.count_nonzero(np.diff(tips >= 0.0, axis=0), axis=0)
+    leg = int(np.argmax(changes)) if leg is None else leg
+    return {"steps": result.stats.steps, "switches": result.stats.event_switches, "leg": leg,
+            "sign_changes": int(changes[leg]), "low": tips[:, leg].min(), "high": tips[:, leg].max()}
 
 
 def main() -> None:
@@ -122,15 +150,31 @@ def main() -> None:
               "(the counts are the same in each run).", "",
               "| env | policy | d_f [m] | env steps/s | mean ms | p99 ms | integrator steps | contact switches "
               "| event-rejected | Newton-rejected | mean forward speed [m/s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    worst = None
     for env_id, policy_name in ROLLOUTS:
         for depth in args.depths:
             runs = [rollout(env_id, policy_name, depth, args.steps) for _ in range(args.repeats)]
             row = runs[0]
+            if policy_name.startswith("ppo") and depth == 0.0:
+                worst = row["worst"]
             middle = sorted(runs, key=lambda r: r["rate"])[len(runs) // 2]
             lines.append(f"| {env_id} | {policy_name} | {depth:g} | {middle['rate']:.0f} | {middle['mean_ms']:.2f} "
                          f"| {middle['p99_ms']:.1f} | {row['steps']:.1f} | {row['switches']:.2f} "
                          f"| {row['rejected_event']:.2f} | {row['rejected_newton']:.2f} | {row['speed']:.3f} |")
             log(lines[-1])
+    if worst is not None and worst[1] is not None:
+        lines += ["", f"## The PPO rollout's step with the most switches ({worst[0]} at d_f = 0), replayed", "",
+                  "5,001 dense-output samples over the step; the tip whose depth changes sign most often "
+                  "with the thesis friction and the env's hysteresis (1e-5 m).", "",
+                  "| d_f [m] | hysteresis [m] | integrator steps | contact switches | tip | sign changes "
+                  "| depth range [m] |", "|---|---|---|---|---|---|---|"]
+        leg = replay(worst[1], worst[2], 0.0, 1e-5)["leg"]
+        for depth in args.depths:
+            for hysteresis in (1e-6, 1e-5, 1e-4, 1e-3):
+                r = replay(worst[1], worst[2], depth, hysteresis, leg)
+                lines.append(f"| {depth:g} | {hysteresis:g} | {r['steps']} | {r['switches']} | {r['leg'] + 1} "
+                             f"| {r['sign_changes']} | {r['low']:.2g} ... {r['high']:.2g} |")
+                log(lines[-1])
     write_report("friction_ramp", "Tip friction: the thesis' step against a ramp of depth d_f", info, lines)
 
 
