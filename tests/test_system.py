@@ -33,6 +33,21 @@ def test_robot_jacobian_matches_finite_differences(thesis, state):
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-4
 
 
+def test_robot_jacobian_on_the_friction_ramp_matches_finite_differences(thesis):
+    """Every tip in contact lies on the ramp of ``contact.friction_depth`` (set to 1.5x the
+    deepest tip), where the friction depends on the depth too."""
+    y = robot_states(thesis)["moving"]
+    tips = contact_gaps(thesis.model, y)[:thesis.legs]
+    assert np.count_nonzero(tips > 1e-4) >= 2
+    model = thesis.model._replace(contact_friction_depth=1.5 * tips.max())
+    analytic = dense_jacobian(model, thesis.inputs, y)
+    numeric = finite_difference_jacobian(model, thesis.inputs, y)
+    scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6
+    assert np.max(np.abs(analytic - numeric) / scale) < 1e-4
+    stepped = dense_jacobian(thesis.model, thesis.inputs, y)
+    assert np.max(np.abs(analytic - stepped) / scale) > 1e-3  # the ramp's terms are in it
+
+
 @pytest.mark.slow
 def test_symmetric_robot_stays_symmetric():
     scene = build_scene(

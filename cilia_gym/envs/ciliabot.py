@@ -237,14 +237,10 @@ class CiliaBotEnv(gym.Env, EzPickle):
         if not (0.0 < self.rtol < 1.0 and self.atol > 0.0 and math.isfinite(self.atol)):
             raise ValueError(f"rtol, atol: expected 0 < rtol < 1 and a finite atol > 0, got {rtol!r}, {atol!r}")
         overrides = {"controller.mode": "p_law" if action_mode == "rate" else "none"}
-        if internal_damping is not None:
-            overrides["leg.internal_damping"] = float(internal_damping)
-        if reaction_on_body is not None:
-            overrides["actuation.reaction_on_body"] = bool(reaction_on_body)
-        if penalty_mode is not None:
-            overrides["penalty.mode"] = penalty_mode
-        if friction_depth is not None:
-            overrides["contact.friction_depth"] = float(friction_depth)
+        for key, value in (("leg.internal_damping", internal_damping), ("actuation.reaction_on_body", reaction_on_body),
+                           ("penalty.mode", penalty_mode), ("contact.friction_depth", friction_depth)):
+            if value is not None:  # None keeps the config's value
+                overrides[key] = value
         scene = build_scene(base.override(overrides))
         model = scene.model._replace(has_base_moment=action_mode == "moment", has_shear=action_mode == "shear",
                                      has_rate_control=action_mode == "rate")

@@ -35,11 +35,12 @@ def tip_contact_force(x, y, vx, vy, terrain, epsilon, nu, friction_depth, mode, 
 
     ``friction_depth`` d_f > 0 (a deviation from Eq. 3.22, ``contact.friction_depth``)
     ramps the friction in over the first d_f of depth, nu w(depth / d_f) with the C1
-    smoothstep w(s) = s^2 (3 - 2 s) on [0, 1], instead of switching it on at depth 0. With the step, a tip dragged across the terrain
-    can have a sliding mode on the surface (friction on lifts it out, friction off lets it
-    fall back), which an event-driven integrator resolves as a chatter whose amplitude is the
-    switching hysteresis; the ramp is the standard regularisation of that discontinuity
-    (docs/model.md). 0 = the thesis' step.
+    smoothstep w(s) = s^2 (3 - 2 s) on [0, 1], instead of switching it on at depth 0. With
+    the step, a tip dragged across the terrain can have a sliding mode on the surface
+    (friction on lifts it out, friction off lets it fall back), which an event-driven
+    integrator resolves as a chatter whose amplitude is the switching hysteresis; the ramp
+    is the standard regularisation of that discontinuity (docs/model.md, item 11). 0 = the
+    thesis' step.
     Returns (fx, fy, in_contact); the 2x2 derivatives treat the surface as locally flat.
     """
     depth, nx, ny = penetration(x, y, terrain)
