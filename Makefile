@@ -4,7 +4,9 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test install bench clean clean-cache
+RAY_VENV := .venv-ray
+
+.PHONY: demo test test-ray install bench clean clean-cache
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -20,6 +22,14 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m ruff check .
 	$(PY) -m pytest -q
+
+# The optional Ray extra in its own venv (it pins gymnasium 1.2.2 and is ~2 GB), and the
+# tests that need it; `make test` skips them
+test-ray:
+	test -x $(RAY_VENV)/bin/python || $(PYTHON) -m venv $(RAY_VENV)
+	$(RAY_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(RAY_VENV)/bin/python -m pip install --quiet -e ".[test,ray]"
+	$(RAY_VENV)/bin/python -m pytest -q -rs tests/envs/test_rllib.py tests/envs/test_vector.py
 
 bench: $(STAMP)
 	$(PY) -m benchmarks perf

@@ -6,10 +6,14 @@ robots in parallel over the cores (``prange``), each with its own integrator ste
 contact set. With the same seeds and actions, robot i follows exactly the trajectory of a
 single ``CiliaBotEnv`` reset with seed ``seed + i``.
 
-Autoreset: same step (``metadata["autoreset_mode"]``): a robot whose episode ends is reset
-inside that ``step``; its last observation and info are in ``infos["final_obs"]`` and
-``infos["final_info"]``. :class:`CiliaBotVecEnv` exposes the same batch as a
-stable-baselines3 ``VecEnv`` (``terminal_observation`` in each done robot's info).
+Autoreset (``autoreset_mode``, in ``metadata["autoreset_mode"]``): by default the same step:
+a robot whose episode ends is reset inside that ``step``; its last observation and info are
+in ``infos["final_obs"]`` and ``infos["final_info"]``. With ``autoreset_mode="next_step"``
+(Gymnasium's default for its own vector envs, and what Ray RLlib's env runners expect) the
+step that ends an episode returns that episode's last observation, and the next ``step``
+resets the robot instead of stepping it: its action is ignored, it returns the first
+observation of the new episode with reward 0. :class:`CiliaBotVecEnv` exposes the same-step
+batch as a stable-baselines3 ``VecEnv`` (``terminal_observation`` in each done robot's info).
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from ..radau import OK, STATUS_TEXT
 from ..solver import SolverStats, announce_compilation
 from .ciliabot import CiliaBotEnv, step_info
-from .kernels import HEALTH_TEXT, HEALTHY, STATS_FIELDS, observe_state, step_batch
+from .kernels import HEALTH_TEXT, HEALTHY, STATS_FIELDS, BatchOutcome, observe_state, step_batch
 
 
 class CiliaBotVectorEnv(VectorEnv):
@@ -34,9 +38,11 @@ class CiliaBotVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int = 1, **env_kwargs):
+    def __init__(self, num_envs: int = 1, autoreset_mode: str | AutoresetMode = AutoresetMode.SAME_STEP,
+                 **env_kwargs):
         if not isinstance(num_envs, Integral) or isinstance(num_envs, bool) or num_envs < 1:
             raise ValueError(f"num_envs: expected an int >= 1, got {num_envs!r}")
+        autoreset_mode = _autoreset_mode(autoreset_mode)
         if env_kwargs.get("render_mode") is not None:
             raise ValueError("render_mode: the vector env does not render; render a single CiliaBotEnv instead")
         self.env = CiliaBotEnv(**env_kwargs)  # the configuration, spaces and kernels' inputs
@@ -46,7 +52,8 @@ class CiliaBotVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.render_mode = None
-        self.metadata = {**self.metadata, "render_fps": self.env.metadata["render_fps"]}
+        self.metadata = {**self.metadata, "render_fps": self.env.metadata["render_fps"],
+                         "autoreset_mode": autoreset_mode}
         n = self.env.scene.y0.shape[0]
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._t = np.zeros(self.num_envs)
@@ -57,6 +64,7 @@ class CiliaBotVectorEnv(VectorEnv):
         self._work = np.zeros(self.num_envs)
         self._solver_steps = np.zeros(self.num_envs, dtype=np.int64)
         self._solver_rejected = np.zeros(self.num_envs, dtype=np.int64)
+        self._pending_reset = np.zeros(self.num_envs, dtype=bool)  # next_step mode: reset at the next step
         self._started = False
         self._stats = np.zeros(STATS_FIELDS, dtype=np.int64)  # over the env's life, RadauStats order
 
@@ -83,6 +91,7 @@ class CiliaBotVectorEnv(VectorEnv):
                 raise ValueError(f"seed: expected an int, None or {self.num_envs} seeds, got {len(seeds)}")
         announce_compilation(observe_state)
         observed = [self._reset_robot(i, s) for i, s in enumerate(seeds)]
+        self._pending_reset[:] = False
         self._started = True
         observation = np.array([o[0] for o in observed], dtype=np.float32)
         angles, lags, contact, max_abs_v, max_stretch = (np.array([o[j] for o in observed]) for j in range(1, 6))
@@ -112,10 +121,15 @@ class CiliaBotVectorEnv(VectorEnv):
         actions = np.ascontiguousarray(actions)
         announce_compilation(step_batch)
         env = self.env
-        batch = step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t, self._y, self._h, actions)
+        resetting = self._pending_reset.copy()
+        if resetting.any():
+            batch = self._step_and_reset(actions, resetting)
+        else:
+            batch = step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t, self._y, self._h,
+                               actions)
         self._stats += batch.stats.sum(axis=0)
-        failed = batch.status != OK
-        ok = ~failed
+        failed = ~resetting & (batch.status != OK)
+        ok = ~resetting & ~failed
         self._t[ok], self._y[ok], self._h[ok] = batch.t[ok], batch.y[ok], batch.h_abs[ok]
         self._h[failed] = 0.0
         self._work[ok] += batch.work[ok]
@@ -140,7 +154,9 @@ class CiliaBotVectorEnv(VectorEnv):
         done = terminated | truncated
         infos["termination_reason"], infos["_termination_reason"] = reasons, done
         observation = batch.observation.astype(np.float32)
-        if np.any(done):
+        if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP:
+            self._pending_reset = done
+        elif np.any(done):
             final_obs = np.full(self.num_envs, None, dtype=object)
             final_info: dict = {}
             for i in np.flatnonzero(done):
@@ -150,6 +166,28 @@ class CiliaBotVectorEnv(VectorEnv):
             infos["final_obs"], infos["_final_obs"] = final_obs, done
             infos["final_info"], infos["_final_info"] = final_info, done
         return observation, rewards.astype(np.float64), terminated, truncated, infos
+
+    def _step_and_reset(self, actions: np.ndarray, resetting: np.ndarray) -> BatchOutcome:
+        """next_step mode: step the robots not in ``resetting`` and reset those, as one
+        :class:`BatchOutcome` of all K rows (a reset row: its first observation, status OK,
+        healthy, no motion, work or solver counts)."""
+        env = self.env
+        rows = np.flatnonzero(~resetting)
+        stepped = step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t[rows],
+                             np.ascontiguousarray(self._y[rows]), self._h[rows], np.ascontiguousarray(actions[rows]))
+        full = []
+        for part in stepped:
+            field = np.zeros((self.num_envs, *part.shape[1:]), dtype=part.dtype)
+            field[rows] = part
+            full.append(field)
+        batch = BatchOutcome(*full)
+        nq = env.scene.n_positions
+        for i in np.flatnonzero(resetting):
+            (batch.observation[i], batch.basal_angles[i], batch.phase_lags_deg[i], batch.tip_contact[i],
+             batch.max_abs_V[i], batch.max_stretch[i]) = self._reset_robot(i, None)
+            batch.body_q[i] = self._y[i, nq - 3:nq]
+            batch.t[i], batch.y[i], batch.h_abs[i] = self._t[i], self._y[i], self._h[i]
+        return batch
 
     @property
     def solver_stats(self) -> SolverStats:
@@ -161,7 +199,8 @@ class CiliaBotVectorEnv(VectorEnv):
         return {"state": self._y[i].copy(), "time": float(self._t[i]), "step_size": float(self._h[i])}
 
     def close_extras(self, **kwargs):
-        self.env.close()
+        if hasattr(self, "env"):  # not when __init__ rejected its arguments
+            self.env.close()
 
 
 class CiliaBotVecEnv(VecEnv):
@@ -178,6 +217,9 @@ class CiliaBotVecEnv(VecEnv):
         spec = env_spec(env_id)
         if spec.vector_entry_point != "cilia_gym.envs.vector:CiliaBotVectorEnv":
             raise ValueError(f"env_id: expected a CiliaBot id with a native vector env (e.g. 'CiliaBot-v1'), got {env_id!r}")
+        if "autoreset_mode" in env_kwargs:
+            raise ValueError("autoreset_mode: CiliaBotVecEnv resets in the same step, as SB3 expects; "
+                             "use gym.make_vec for the next-step mode")
         self.env_id = env_id
         self.vector = CiliaBotVectorEnv(num_envs, **{**spec.kwargs, **env_kwargs})
         super().__init__(num_envs, self.vector.single_observation_space, self.vector.single_action_space)
@@ -224,6 +266,15 @@ class CiliaBotVecEnv(VecEnv):
 
     def get_images(self):
         return [None for _ in range(self.num_envs)]
+
+
+def _autoreset_mode(value) -> AutoresetMode:
+    """SAME_STEP or NEXT_STEP, given as the enum, its value ("SameStep") or its name ("same_step")."""
+    for mode in (AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP):
+        if value is mode or value == mode.value or (isinstance(value, str) and value.upper() == mode.name):
+            return mode
+    raise ValueError(f"autoreset_mode: expected 'same_step' or 'next_step' (gymnasium.vector.AutoresetMode), "
+                     f"got {value!r}")
 
 
 def _per_robot(infos: dict, count: int) -> list[dict]:

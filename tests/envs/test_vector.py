@@ -53,6 +53,37 @@ def test_each_robot_follows_the_single_env_with_its_seed_across_an_autoreset():
         np.testing.assert_array_equal(np.array(single), np.array(batch_obs)[:, i])
 
 
+def test_next_step_autoreset_returns_the_last_observation_then_resets_on_the_next_step():
+    """autoreset_mode="next_step": the step that ends an episode returns its last observation
+    (the same-step mode's final_obs); the next step ignores the action and returns the
+    first observation of the new episode (the same-step mode's observation of the ending
+    step) with reward 0; then both modes step the same robots with the same actions."""
+    kwargs = {"episode_seconds": 0.1, "max_moment": 20.0}
+    actions = np.random.default_rng(4).uniform(-1, 1, size=(4, 2, 9))
+    same, nxt = make(2, **kwargs), make(2, autoreset_mode="next_step", **kwargs)
+    assert nxt.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    np.testing.assert_array_equal(same.reset(seed=3)[0], nxt.reset(seed=3)[0])
+    same_steps = [same.step(a) for a in actions[:3]]
+    next_steps = [nxt.step(a) for a in actions[:2]]
+    next_steps.append(nxt.step(np.full((2, 9), 1.0)))  # ignored: both robots reset
+    next_steps.append(nxt.step(actions[2]))
+    for k in range(2):
+        np.testing.assert_array_equal(next_steps[k][1], same_steps[k][1])
+    assert next_steps[1][3].all() and "final_obs" not in next_steps[1][4]
+    np.testing.assert_array_equal(next_steps[1][0], np.stack(same_steps[1][4]["final_obs"]))
+    obs, reward, terminated, truncated, info = next_steps[2]
+    np.testing.assert_array_equal(obs, same_steps[1][0])  # the new episodes' first observations
+    assert np.all(reward == 0.0) and not terminated.any() and not truncated.any()
+    assert np.all(info["distance_travelled"] == 0.0)
+    np.testing.assert_array_equal(next_steps[3][0], same_steps[2][0])
+    np.testing.assert_array_equal(next_steps[3][1], same_steps[2][1])
+
+
+def test_bad_autoreset_mode_raises():
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        make(2, autoreset_mode="disabled")
+
+
 def test_bad_batched_actions_raise():
     vec = make(2)
     vec.reset(seed=0)
