@@ -24,9 +24,10 @@ def write_study(tmp_path, **changes) -> Path:
 
 
 def test_every_vector_env_study_maps_onto_rllib():
-    for name, definition in study.STUDIES.items():
-        if name.startswith(("v1_", "v2_")):
-            rllib_train._refuse_unmapped(train.load_hyperparams(AGENT_CONFIG, name))  # raises if not
+    names = [name for name in study.STUDIES if name.startswith(("v1_", "v2_"))]
+    assert names
+    for name in names:
+        rllib_train._refuse_unmapped(train.load_hyperparams(AGENT_CONFIG, name))  # raises if not
 
 
 @pytest.mark.parametrize("changes, message", [({"vf_coef": 0.25}, "vf_coef"),
