@@ -1,11 +1,13 @@
 """Evaluate a policy on a CiliaBot env: gait metrics per episode and their summary.
 
-    python -m agents.evaluate --policy {thesis,zero,random,PATH/model.zip} [--env CiliaBot-v0]
+    python -m agents.evaluate --policy {thesis,zero,random,PATH/model.zip,RUN/checkpoints/steps_N} [--env CiliaBot-v0]
         [--env-kwargs '{"episode_seconds": 5}'] --episodes K --seed S [--out DIR] [--video]
 
 Episode i is reset with seed S + i. A model is loaded with ``PPO.load``, with the
 VecNormalize statistics saved beside it (observations normalised, as in training) and, by
 default, the env id and kwargs of its ``env.json``; ``--env-kwargs`` overrides single kwargs.
+An RLlib checkpoint directory (:mod:`agents.rllib_train`, the Ray extra) is evaluated the
+same way, with its saved observation filter.
 DIR gets ``episodes.csv`` (one row per episode), ``summary.json`` and, with ``--video``,
 ``episode0.gif``.
 """
@@ -29,6 +31,7 @@ from cilia_gym.config import SceneConfig
 from cilia_gym.policies import MetachronalMomentPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy
 
 from .metrics import episode_metrics
+from .rllib_train import RLlibCheckpointPolicy, is_rllib_checkpoint
 from .train import make_env, read_env_spec, vecnormalize_path
 
 NAMED_POLICIES = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": RandomPolicy,
@@ -77,9 +80,9 @@ def resolve_env(policy: str, env_id: str | None, env_kwargs: dict[str, Any] | No
 
 def _model_path(policy: str) -> Path:
     path = Path(policy)
-    if not path.is_file():
+    if not (path.is_file() or is_rllib_checkpoint(path)):
         raise FileNotFoundError(f"policy: {policy!r} is neither one of {', '.join(NAMED_POLICIES)} "
-                                "nor an existing model file")
+                                "nor an existing model file or RLlib checkpoint directory")
     return path
 
 
@@ -97,6 +100,8 @@ def load_policy(policy: str, env: gym.Env, env_id: str, env_kwargs: dict[str, An
     if policy_kwargs:
         raise ValueError(f"policy_kwargs: {policy_kwargs} given for a model file; they are for named policies only")
     path = _model_path(policy)
+    if path.is_dir():
+        return RLlibCheckpointPolicy(path)  # needs the Ray extra
     model = PPO.load(path, device="cpu")
     statistics = vecnormalize_path(path)
     normalizer = None
@@ -213,7 +218,8 @@ def json_object(parser: argparse.ArgumentParser, option: str, text: str) -> dict
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.evaluate", description=__doc__.split("\n")[0])
-    parser.add_argument("--policy", required=True, help=f"{', '.join(NAMED_POLICIES)} or a model .zip")
+    parser.add_argument("--policy", required=True,
+                        help=f"{', '.join(NAMED_POLICIES)}, a model .zip or an RLlib checkpoint directory")
     parser.add_argument("--env", help="env id (default: the model's env.json; required for a named policy)")
     parser.add_argument("--env-kwargs", default="{}", help="JSON object of env kwargs")
     parser.add_argument("--policy-kwargs", default="{}",
@@ -228,9 +234,9 @@ def main(argv: list[str] | None = None) -> None:
                                  (("--env-kwargs", args.env_kwargs), ("--policy-kwargs", args.policy_kwargs)))
     if args.episodes < 1:
         parser.error(f"--episodes: expected >= 1, got {args.episodes}")
-    if args.policy not in NAMED_POLICIES and not Path(args.policy).is_file():
+    if args.policy not in NAMED_POLICIES and not (Path(args.policy).is_file() or is_rllib_checkpoint(args.policy)):
         parser.error(f"--policy: {args.policy!r} is neither one of {', '.join(NAMED_POLICIES)} "
-                     "nor an existing model file")
+                     "nor an existing model file or RLlib checkpoint directory")
     try:
         env_id, _ = resolve_env(args.policy, args.env, env_kwargs)
     except ValueError as error:

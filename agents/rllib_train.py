@@ -29,7 +29,8 @@ writes them. ``progress.csv`` holds one row per iteration: env steps, episodes,
 mean return and length, and the means of the monitor keywords (``distance_travelled``,
 ``total_actuation_work``) over the episodes that ended. ``checkpoints/steps_N`` are
 RLlib checkpoints (``Algorithm.save_to_path``). A resumed run continues from one and
-appends to ``progress.csv``.
+appends to ``progress.csv``. ``python -m agents.evaluate --policy DIR/checkpoints/steps_N``
+evaluates one (:class:`RLlibCheckpointPolicy`) with the same table as an SB3 model.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 import yaml
 
 from .train import RUNS_DIR, Hyperparams, _git_commit, _versions, load_hyperparams
@@ -163,6 +165,55 @@ def train(config: str | Path, study: str | None, seed: int = 0, timesteps: int |
     finally:
         algo.stop()
     return out_dir
+
+
+def is_rllib_checkpoint(path: str | Path) -> bool:
+    """A directory written by ``Algorithm.save_to_path`` (this module's ``checkpoints/steps_N``)."""
+    return (Path(path) / "learner_group" / "learner" / "rl_module" / "default_policy").is_dir()
+
+
+class RLlibCheckpointPolicy:
+    """The policy of an RLlib PPO checkpoint with the SB3 ``predict`` interface, for
+    :mod:`agents.evaluate`: the observation filter's statistics as saved (not updated), the
+    mean of the action distribution when deterministic, a sample otherwise."""
+
+    def __init__(self, checkpoint: str | Path):
+        import pickle
+
+        import tree
+        from ray.rllib.core.rl_module.rl_module import RLModule
+        from ray.rllib.utils.filter import MeanStdFilter, RunningStat
+
+        checkpoint = Path(checkpoint)
+        if not is_rllib_checkpoint(checkpoint):
+            raise ValueError(f"policy: {checkpoint} is not an RLlib checkpoint directory (no learner_group/.../"
+                             "default_policy)")
+        self.module = RLModule.from_checkpoint(checkpoint / "learner_group" / "learner" / "rl_module" /
+                                               "default_policy")
+        self.filter = None
+        state_file = checkpoint / "env_runner" / "env_to_module_connector" / "MeanStdFilter" / "state.pkl"
+        if state_file.is_file():
+            # the connector's saved state, applied as its set_state() does (one single-agent filter)
+            (state,) = pickle.loads(state_file.read_bytes()).values()
+            self.filter = MeanStdFilter(state["shape"], demean=state["de_mean_to_zero"],
+                                        destd=state["de_std_to_one"], clip=state["clip_by_value"])
+            self.filter.running_stats = tree.unflatten_as(
+                self.filter.shape, [RunningStat.from_state(s) for s in state["running_stats"]])
+        self.rng = np.random.default_rng(0)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        import torch
+
+        observation = np.asarray(observation, dtype=np.float32)
+        batch = observation if observation.ndim == 2 else observation[None]
+        if self.filter is not None:
+            batch = np.stack([self.filter(row, update=False) for row in batch])
+        with torch.no_grad():
+            inputs = self.module.forward_inference({"obs": torch.as_tensor(batch, dtype=torch.float32)})
+        mean, log_std = np.split(inputs["action_dist_inputs"].numpy(), 2, axis=-1)
+        actions = mean if deterministic else mean + np.exp(log_std) * self.rng.standard_normal(mean.shape)
+        actions = actions.astype(np.float32)
+        return (actions if observation.ndim == 2 else actions[0]), state
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents import rllib_train, study, train
+from agents import evaluate, rllib_train, study, train
 
 AGENT_CONFIG = Path(__file__).resolve().parents[1] / "configs" / "agents" / "ppo.yml"
 TINY = {"env": "CiliaBotRate-v2", "policy": "MlpPolicy", "normalize": True, "n_timesteps": 128, "n_envs": 4,
@@ -38,6 +38,13 @@ def test_a_study_with_an_unmapped_hyperparameter_is_refused(tmp_path, changes, m
         rllib_train._refuse_unmapped(hp)
 
 
+def test_a_directory_that_is_no_rllib_checkpoint_is_refused(tmp_path):
+    (tmp_path / "checkpoints" / "steps_64").mkdir(parents=True)
+    assert not rllib_train.is_rllib_checkpoint(tmp_path / "checkpoints" / "steps_64")
+    with pytest.raises(SystemExit):
+        evaluate.main(["--policy", str(tmp_path / "checkpoints" / "steps_64"), "--episodes", "1", "--seed", "0"])
+
+
 @pytest.mark.slow
 def test_rllib_training_writes_its_records_checkpoints_and_resumes(tmp_path):
     ray = pytest.importorskip("ray", reason="Ray is an optional extra: pip install -e '.[ray]'")
@@ -59,5 +66,10 @@ def test_rllib_training_writes_its_records_checkpoints_and_resumes(tmp_path):
         rows = list(csv.DictReader((out / "progress.csv").open()))
         assert [float(r["env_steps"]) for r in rows] == [64, 128, 192]  # continued, not restarted
         assert (out / "checkpoints" / "steps_192").is_dir()
+        evaluate.main(["--policy", str(out / "checkpoints" / "steps_192"), "--episodes", "2", "--seed", "100",
+                       "--out", str(tmp_path / "eval")])
+        summary = json.loads((tmp_path / "eval" / "summary.json").read_text())
+        assert summary["env_id"] == "CiliaBotRate-v2" and summary["env_kwargs"] == {"episode_seconds": 0.5}
+        assert summary["episodes"] == 2 and summary["forward_speed"]["mean"] is not None
     finally:
         ray.shutdown()
