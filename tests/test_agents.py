@@ -96,16 +96,21 @@ def test_episode_metrics_of_a_known_episode():
 # -- configs ---------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_agent_configs_build_the_intended_ppo_models():
+    v1 = {
+        "v1_ppo_full_rate": ("CiliaBotRate-v1", 9), "v1_ppo_full_moment": ("CiliaBot-v1", 9),
+        "v1_ppo_reduced3_rate": ("CiliaBotRate-v1", 3), "v1_ppo_reduced5_rate": ("CiliaBotRate-v1", 5),
+        "v1_ppo_reduced3_moment": ("CiliaBotReduced-v1", 3), "v1_ppo_energy_rate": ("CiliaBotRate-v1", 9),
+        "v1_ppo_shear": ("CiliaBotShear-v1", 27),
+    }
     expected = {
         "ppo_full_moment": ("CiliaBot-v0", 9), "ppo_full_rate": ("CiliaBotRate-v0", 9),
         "ppo_reduced3_rate": ("CiliaBotRate-v0", 3), "ppo_reduced3_moment": ("CiliaBotReduced-v0", 3),
         "ppo_energy_rate": ("CiliaBotRate-v0", 9), "ppo_shear": ("CiliaBotShear-v0", 27),
         "ppo_reduced5_rate": ("CiliaBotRate-v0", 5), "ppo_full_rate_sde": ("CiliaBotRate-v0", 9),
         "ppo_full_rate_dt025": ("CiliaBotRate-v0", 9), "ppo_reduced3_rate_dt025": ("CiliaBotRate-v0", 3),
-        "v1_ppo_full_rate": ("CiliaBotRate-v1", 9), "v1_ppo_full_moment": ("CiliaBot-v1", 9),
-        "v1_ppo_reduced3_rate": ("CiliaBotRate-v1", 3), "v1_ppo_reduced5_rate": ("CiliaBotRate-v1", 5),
-        "v1_ppo_reduced3_moment": ("CiliaBotReduced-v1", 3), "v1_ppo_energy_rate": ("CiliaBotRate-v1", 9),
-        "v1_ppo_shear": ("CiliaBotShear-v1", 27), "v2_ppo_full_rate": ("CiliaBotRate-v2", 9),
+        **v1,
+        # every -v1 study again on -v2
+        **{"v2" + name[2:]: (env_id[:-1] + "2", actions) for name, (env_id, actions) in v1.items()},
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),

@@ -74,6 +74,39 @@ v2_ppo_full_rate:
   env: CiliaBotRate-v2
   description: all 9 legs, the action is each leg's target basal rate (omega_i = action_i * 1 rad/s), tracked by the thesis P-law
 
+v2_ppo_full_moment:
+  <<: *v1
+  env: CiliaBot-v2
+  description: all 9 legs actuated by base moments (+-40 N m, the -v2 default)
+
+v2_ppo_reduced3_rate:
+  <<: *v1
+  env: CiliaBotRate-v2
+  description: only legs 1, 5, 9 actuated (target rates), the other six passive on the basal springs
+  env_kwargs: {actuated_legs: 3}
+
+v2_ppo_reduced5_rate:
+  <<: *v1
+  env: CiliaBotRate-v2
+  description: legs 1, 3, 5, 7, 9 actuated (target rates), the other four passive on the basal springs
+  env_kwargs: {actuated_legs: 5}
+
+v2_ppo_reduced3_moment:
+  <<: *v1
+  env: CiliaBotReduced-v2
+  description: legs 1, 5, 9 actuated by base moments (+-40 N m), the other six passive
+
+v2_ppo_energy_rate:
+  <<: *v1
+  env: CiliaBotRate-v2
+  description: all 9 legs (target rates), reward = speed - 0.01 x actuation power
+  env_kwargs: {ctrl_cost_weight: 0.01}
+
+v2_ppo_shear:
+  <<: *v1
+  env: CiliaBotShear-v2
+  description: internal shear densities only (3 control points per leg), no base moments
+
 # --- the -v0 wave (committed models in agents/models/): 2 envs in subprocesses, 4e4-2e5 steps
 _v0: &v0
   <<: *ppo
