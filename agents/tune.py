@@ -134,14 +134,21 @@ def tune_study(config: str | Path, study: str, seeds: int = 3, grid: dict[str, l
                        param_space={"trial": tune.grid_search(trials)},
                        run_config=tune.RunConfig(name=hp.study, storage_path=str(out_dir / "ray_results")))
     results = tuner.fit()
-    rows = []
+    rows, failures = [], []
+    columns = ("seed", *grid, "env_steps", "last_eval_return", "wall_s", "dir")
     for result in results:
-        if result.error is not None:
-            raise RuntimeError(f"a Tune trial failed: {result.error}")
-        rows.append({key: result.metrics[key] for key in ("seed", *grid, "env_steps", "last_eval_return", "wall_s",
-                                                         "dir")})
+        if result.error is None:
+            rows.append({key: result.metrics[key] for key in columns})
+            continue
+        trial = result.config["trial"]  # a failed trial keeps its row, with the error, in the table
+        rows.append({"seed": trial["seed"], **trial["values"], "env_steps": None, "last_eval_return": None,
+                     "wall_s": None, "dir": f"error: {str(result.error).splitlines()[-1]}"})
+        failures.append(f"seed {trial['seed']} {trial['values']}: {result.error}")
     rows.sort(key=lambda row: [str(row[key]) for key in (*grid, "seed")])
     _write_results(rows, out_dir)
+    if failures:
+        raise RuntimeError(f"{len(failures)} of {len(rows)} Tune trials failed (rows in {out_dir / 'results.md'}): "
+                           + "; ".join(failures))
     return TuneResult(out_dir, rows)
 
 

@@ -43,6 +43,12 @@ def test_a_sweep_runs_one_trial_per_seed_and_grid_point_and_collects_them(tmp_pa
         assert len(table) == 4 and (result.out_dir / "results.md").is_file()
         with pytest.raises(ValueError, match="unknown PPO hyperparameters"):
             tune.tune_study(write_study(tmp_path), "tiny", seeds=1, grid={"n_epoch": [1]}, out=tmp_path / "bad")
+        # a trial that fails at run time (the env refuses max_rate -1) keeps its row, with the error
+        with pytest.raises(RuntimeError, match="1 of 1 Tune trials failed"):
+            tune.tune_study(write_study(tmp_path), "tiny", seeds=1, grid={"env_kwargs.max_rate": [-1.0]},
+                            timesteps=64, out=tmp_path / "failing")
+        table = (tmp_path / "failing" / "results.md").read_text()
+        assert "| error: " in table and "max_rate: expected" in table
     finally:
         ray.shutdown()
 
