@@ -27,10 +27,9 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from cilia_gym.config import SceneConfig
 from cilia_gym.policies import MetachronalMomentPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy
 
-from .metrics import episode_metrics
+from .metrics import episode_metrics, robot_weight
 from .rllib_train import RLlibCheckpointPolicy, is_rllib_checkpoint
 from .train import make_env, read_env_spec, vecnormalize_path
 
@@ -56,12 +55,6 @@ class NormalizedModelPolicy:
         if self.normalizer is not None:
             observation = self.normalizer.normalize_obs(observation)
         return self.model.predict(observation, state, episode_start, deterministic)
-
-
-def robot_weight(config: SceneConfig) -> float:
-    """Total weight (body mass + N legs of density * length) * g of a SceneConfig [N]."""
-    mass = config.body.mass + config.robot.legs * config.leg.density * config.leg.length
-    return float(mass * config.gravity.g)
 
 
 def resolve_env(policy: str, env_id: str | None, env_kwargs: dict[str, Any] | None) -> tuple[str, dict[str, Any]]:

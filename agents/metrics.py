@@ -87,6 +87,12 @@ def wave_order(time: ArrayLike, basal_angles_rad: ArrayLike, min_rate: float = M
             "turning_fraction": float(np.mean(turning))}
 
 
+def robot_weight(config) -> float:
+    """Total weight (body mass + N legs of density * length) * g of a SceneConfig [N]."""
+    mass = config.body.mass + config.robot.legs * config.leg.density * config.leg.length
+    return float(mass * config.gravity.g)
+
+
 def cost_of_transport(work: float, weight: float, distance: float) -> float:
     """Dimensionless cost of transport work / (weight |distance|).
 

@@ -26,8 +26,10 @@ joins a running Ray cluster (docs/ray.md); without it, Ray starts locally.
 DIR (default ``runs/agents/<study>_rllib_seed<S>``) gets ``config.yml``, ``args.yml``,
 ``env.json`` and ``train_summary.json`` (git commit, package versions), as :mod:`agents.train`
 writes them. ``progress.csv`` holds one row per iteration: env steps, episodes,
-mean return and length, and the means of the monitor keywords (``distance_travelled``,
-``total_actuation_work``) over the episodes that ended. ``checkpoints/steps_N`` are
+mean return and length, and, as means over the episodes that ended, the monitor keywords
+(``distance_travelled``, ``total_actuation_work``) and agents.evaluate's gait metrics
+(speed, cost of transport, mean lag and lag spread, metachronal and wave order, the
+fraction ended early). ``checkpoints/steps_N`` are
 RLlib checkpoints (``Algorithm.save_to_path``). A resumed run continues from one and
 appends to ``progress.csv``. ``python -m agents.evaluate --policy DIR/checkpoints/steps_N``
 evaluates one (:class:`RLlibCheckpointPolicy`) with the same table as an SB3 model.
@@ -46,6 +48,7 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
+from .metrics import robot_weight
 from .train import RUNS_DIR, Hyperparams, _git_commit, _versions, load_hyperparams
 
 MAPPED = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "ent_coef", "learning_rate",
@@ -61,12 +64,30 @@ def _refuse_unmapped(hp: Hyperparams) -> None:
             raise ValueError(f"{hp.source}: {hp.study}: {key}: schedules are not mapped to RLlib; give a number")
 
 
-def _episode_end_metrics(keywords: tuple[str, ...]):
+#: agents.evaluate's gait metrics, logged at every episode end (means over the episodes that ended)
+GAIT_METRICS = ("forward_speed", "cost_of_transport", "mean_lag_deg", "lag_spread_deg", "metachronal_order",
+                "wave_order", "ended_early")
+
+
+def _episode_end_metrics(keywords: tuple[str, ...], weight: float):
+    """An ``on_episode_end`` callback logging the monitor keywords of the last info and the
+    gait metrics of :func:`agents.metrics.episode_metrics` over the whole episode."""
+
     def on_episode_end(*, episode, metrics_logger=None, **kwargs) -> None:
-        info = episode.get_infos(-1)
+        from .metrics import episode_metrics
+
+        infos = episode.get_infos()  # the reset's info, then one per step
         for key in keywords:
-            if key in info:
-                metrics_logger.log_value(key, float(info[key]), reduce="mean")
+            if key in infos[-1]:
+                metrics_logger.log_value(key, float(infos[-1][key]), reduce="mean")
+        if len(infos) < 2:
+            return
+        gait = episode_metrics([i["time"] for i in infos], [i["y_position"] for i in infos],
+                               [i["actuation_work"] for i in infos[1:]], [i["phase_lags_deg"] for i in infos[1:]],
+                               weight, ended_early=infos[-1].get("termination_reason") != "time limit",
+                               basal_angles=[i["basal_angles"] for i in infos])
+        for key in GAIT_METRICS:
+            metrics_logger.log_value(key, float(gait[key]), reduce="mean")
 
     return on_episode_end
 
@@ -85,6 +106,7 @@ def ppo_config(hp: Hyperparams, seed: int, num_env_runners: int, envs_per_runner
     hidden = list((kw.get("policy_kwargs") or {}).get("net_arch", {}).get("pi", [64, 64]))
     vector = gym.spec(hp.env_id).vector_entry_point is not None
     keywords = tuple(hp.monitor_kwargs.get("info_keywords", ()))
+    weight = robot_weight(gym.make(hp.env_id, **hp.env_kwargs).unwrapped.scene.config)
     return (
         PPOConfig()
         .environment(rllib.register(), env_config={"env_id": hp.env_id, "env_kwargs": hp.env_kwargs})
@@ -100,7 +122,7 @@ def ppo_config(hp: Hyperparams, seed: int, num_env_runners: int, envs_per_runner
                   lr=float(kw.get("learning_rate", 3e-4)), vf_clip_param=float("inf"))
         .rl_module(model_config=DefaultModelConfig(fcnet_hiddens=hidden, fcnet_activation="tanh",
                                                    vf_share_layers=False, free_log_std=True))
-        .callbacks(on_episode_end=_episode_end_metrics(keywords))
+        .callbacks(on_episode_end=_episode_end_metrics(keywords, weight))
         .debugging(seed=seed)
     )
 
@@ -112,7 +134,7 @@ def _progress_row(result: dict[str, Any], keywords: tuple[str, ...], wall: float
            "episodes": runners.get("num_episodes_lifetime", runners.get("num_episodes")),
            "episode_return_mean": runners.get("episode_return_mean"),
            "episode_len_mean": runners.get("episode_len_mean"), "wall_s": round(wall, 2)}
-    for key in keywords:
+    for key in (*keywords, *GAIT_METRICS):
         row[f"{key}_mean"] = runners.get(key)
     return row
 

@@ -55,6 +55,10 @@ def test_rllib_training_writes_its_records_checkpoints_and_resumes(tmp_path):
         rows = list(csv.DictReader((out / "progress.csv").open()))
         assert [float(r["env_steps"]) for r in rows] == [64, 128]  # 2 runners x 2 robots x 16 steps
         assert all(float(r["episodes"]) > 0 and r["distance_travelled_mean"] for r in rows)
+        for key in rllib_train.GAIT_METRICS:  # agents.evaluate's metrics, logged at every episode end
+            assert all(r[f"{key}_mean"] != "" for r in rows), key
+        assert all(float(r["ended_early_mean"]) == 0.0 for r in rows)  # 0.5 s episodes end on time
+        assert all(0.0 <= float(r["wave_order_mean"]) <= 1.0 for r in rows)
         assert sorted(p.name for p in (out / "checkpoints").iterdir()) == ["steps_128", "steps_64"]
         summary = json.loads((out / "train_summary.json").read_text())
         assert summary["engine"] == "rllib" and summary["env_id"] == "CiliaBotRate-v2"
