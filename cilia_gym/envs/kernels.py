@@ -143,7 +143,7 @@ def observe(model, layout, y, observation, basal_angles, tip_contact):
         basal_angles[k] = psi
         observation[k] = np.cos(psi)
         observation[legs + k] = np.sin(psi)
-        observation[2 * legs + k] = (xs * y[nq + o + 3] - ys * y[nq + o + 1]) / (xs * xs + ys * ys)
+        observation[2 * legs + k] = basal_angle_rate(y[o:o + 4], y[nq + o:nq + o + 4])  # free bases: o >= 0
         tip_contact[k] = flags[k]
     i = 3 * legs
     b = legs * free
