@@ -159,6 +159,7 @@ def train(config: str | Path, study: str | None, seed: int = 0, timesteps: int |
     (out_dir / "config.yml").write_text(yaml.safe_dump({hp.study: {**hp.raw, "env": hp.env_id}}, sort_keys=False))
     (out_dir / "args.yml").write_text(yaml.safe_dump(args, sort_keys=False))
     (out_dir / "env.json").write_text(json.dumps({"env_id": hp.env_id, "env_kwargs": hp.env_kwargs}, indent=2))
+    commit = _git_commit()  # the code the run starts with (HEAD may move while it trains)
     ray.init(address=address, ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
     start = time.perf_counter()
     algo = ppo_config(hp, seed, num_env_runners, envs_per_runner).build_algo()
@@ -182,7 +183,7 @@ def train(config: str | Path, study: str | None, seed: int = 0, timesteps: int |
                     next_checkpoint = (steps // checkpoint_freq + 1) * checkpoint_freq
         summary = {"engine": "rllib", "study": hp.study, "env_id": hp.env_id, "env_kwargs": hp.env_kwargs,
                    "seed": seed, "env_steps": steps, "wall_clock_seconds": time.perf_counter() - start,
-                   "git_commit": _git_commit(), "versions": {**_versions(), "ray": ray.__version__}}
+                   "git_commit": commit, "versions": {**_versions(), "ray": ray.__version__}}
         (out_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
     finally:
         algo.stop()

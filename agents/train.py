@@ -316,6 +316,7 @@ def train(
     count env steps summed over the ``n_envs`` envs.
     """
     hp = config if isinstance(config, Hyperparams) else load_hyperparams(config)
+    commit = _git_commit()  # the code the run starts with (HEAD may move while it trains)
     n_envs = n_envs or hp.n_envs
     total_timesteps = int(timesteps or hp.n_timesteps)
     out_dir = Path(out) if out is not None else RUNS_DIR / f"{hp.study}_seed{seed}"
@@ -402,7 +403,7 @@ def train(
         "segment_wall_clock_seconds": wall_clock, "earlier_wall_clock_known": not resume or earlier_wall_clock is not None,
         "tensorboard": "tensorboard" in formats,
         "vec_env": type(train_env.unwrapped).__name__,
-        "git_commit": _git_commit(),
+        "git_commit": commit,
         "versions": _versions(),
     }
     (out_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
