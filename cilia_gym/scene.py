@@ -255,7 +255,8 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         dphi=mesh.dphi,
         ddphi=mesh.ddphi,
         leg_mass=mesh.mass,
-        free_mass_inverse=np.linalg.inv(leg.density * mesh.mass[first_dof:, first_dof:]),
+        # column-major: see system.leg_accelerations
+        free_mass_inverse=np.asfortranarray(np.linalg.inv(leg.density * mesh.mass[first_dof:, first_dof:])),
         bending=mesh.bending,
         gravity_load=mesh.gravity_load,
         slope_element=slope_element,

@@ -395,7 +395,11 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
 def leg_accelerations(model, leg_force, leg_gradients):
     """Solve (rho M + lambda G G^T) a = F on each leg's free unknowns by the Woodbury
     identity with the precomputed (rho M)^-1: O(C m^2) per leg instead of an LU.
-    Returns full (N, 4n) accelerations (zero on clamped unknowns)."""
+    Returns full (N, 4n) accelerations (zero on clamped unknowns).
+
+    (rho M)^-1 is stored column-major and its products are formed column by column: each
+    entry is summed in the same order as in a row-by-row dot product (the same result to the
+    bit), without a chain of dependent additions, and both products share one pass."""
     m = model.leg_unknowns
     f0 = model.first_dof
     free = model.free_unknowns
@@ -409,16 +413,16 @@ def leg_accelerations(model, leg_force, leg_gradients):
     rhs_small = np.empty(constraints)
     for k in range(model.legs):
         g = leg_gradients[k]
-        for i in range(free):
-            acc = 0.0
-            for j in range(free):
-                acc += inverse[i, j] * leg_force[k, f0 + j]
-            u[i] = acc
+        u[:] = 0.0
+        w[:, :] = 0.0
+        for j in range(free):
+            force_j = leg_force[k, f0 + j]
+            for i in range(free):
+                u[i] += inverse[i, j] * force_j
             for c in range(constraints):
-                acc = 0.0
-                for j in range(free):
-                    acc += inverse[i, j] * g[c, f0 + j]
-                w[c, i] = acc
+                gradient_j = g[c, f0 + j]
+                for i in range(free):
+                    w[c, i] += inverse[i, j] * gradient_j
         # (I / lambda + G^T A^-1 G) beta = G^T A^-1 F
         for c in range(constraints):
             acc = 0.0
@@ -676,16 +680,15 @@ def newton_solve(model, blocks, factor, c, b):
     dtype = factor.e_legs.dtype
     rhs_legs = np.zeros((legs, free), dtype=dtype)
     rhs_interface = np.zeros(n_band + body, dtype=dtype)
-    velocity_part = np.empty(free, dtype=dtype)  # b_v + c b_q of one leg
     for k in range(legs):
         o = k * free
+        # M (b_v + c b_q) - D b_q column by column: each entry summed in the order of a
+        # row-by-row dot product, without its chain of dependent additions
         for j in range(free):
-            velocity_part[j] = b[nq + o + j] + c * b[o + j]
-        for i in range(free):
-            acc = 0.0 * c
-            for j in range(free):
-                acc += blocks.leg_mass[k, i, j] * velocity_part[j] - blocks.leg_dv[k, i, j] * b[o + j]
-            rhs_legs[k, i] = acc
+            velocity_part = b[nq + o + j] + c * b[o + j]
+            position_part = b[o + j]
+            for i in range(free):
+                rhs_legs[k, i] += blocks.leg_mass[k, i, j] * velocity_part - blocks.leg_dv[k, i, j] * position_part
         if model.has_rate_control:
             for a in range(2):
                 for d in range(2):
