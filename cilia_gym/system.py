@@ -36,7 +36,7 @@ from .physics.contact import body_contact_force, penetration, tip_contact_force
 from .physics.filament import (
     add_bending, add_gravity, add_internal_damping, add_internal_shear, add_tip_load, add_viscous_damping,
 )
-from .physics.inextensibility import add_inextensibility_penalty, subtract_mass_derivative
+from .physics.inextensibility import add_inextensibility_penalty, constraint_support, subtract_mass_derivative
 from .physics.springs import spring_force
 
 BODY_NONE = 0
@@ -399,7 +399,9 @@ def leg_accelerations(model, leg_force, leg_gradients):
 
     (rho M)^-1 is stored column-major and its products are formed column by column: each
     entry is summed in the same order as in a row-by-row dot product (the same result to the
-    bit), without a chain of dependent additions, and both products share one pass."""
+    bit), without a chain of dependent additions, and both products share one pass. Sums
+    with a gradient g_c run over its support only (``constraint_support``: one element's
+    unknowns in the local mode), which skips exact zeros and keeps the bits."""
     m = model.leg_unknowns
     f0 = model.first_dof
     free = model.free_unknowns
@@ -411,6 +413,12 @@ def leg_accelerations(model, leg_force, leg_gradients):
     small = np.empty((constraints, constraints))
     pivots = np.empty(constraints, dtype=np.int64)
     rhs_small = np.empty(constraints)
+    support = np.empty((constraints, 2), dtype=np.int64)  # [first, end) in free indices
+    for c in range(constraints):
+        first, end = constraint_support(model.x_dofs, model.y_dofs, model.constraint_elements[c],
+                                        model.constraint_elements[c + 1])
+        support[c, 0] = max(first - f0, 0)
+        support[c, 1] = max(end - f0, 0)
     for k in range(model.legs):
         g = leg_gradients[k]
         u[:] = 0.0
@@ -420,18 +428,19 @@ def leg_accelerations(model, leg_force, leg_gradients):
             for i in range(free):
                 u[i] += inverse[i, j] * force_j
             for c in range(constraints):
-                gradient_j = g[c, f0 + j]
-                for i in range(free):
-                    w[c, i] += inverse[i, j] * gradient_j
+                if support[c, 0] <= j < support[c, 1]:
+                    gradient_j = g[c, f0 + j]
+                    for i in range(free):
+                        w[c, i] += inverse[i, j] * gradient_j
         # (I / lambda + G^T A^-1 G) beta = G^T A^-1 F
         for c in range(constraints):
             acc = 0.0
-            for i in range(free):
+            for i in range(support[c, 0], support[c, 1]):
                 acc += g[c, f0 + i] * u[i]
             rhs_small[c] = acc
             for d in range(constraints):
                 acc = 0.0
-                for i in range(free):
+                for i in range(support[c, 0], support[c, 1]):
                     acc += g[c, f0 + i] * w[d, i]
                 small[c, d] = acc
             small[c, c] += 1.0 / model.penalty_lambda

@@ -6,7 +6,7 @@ import pytest
 from cilia_gym import build_scene
 from cilia_gym.scene import tip_positions
 from cilia_gym.solver import RadauSolver
-from cilia_gym.system import contact_flags, contact_gaps, dense_jacobian
+from cilia_gym.system import contact_flags, contact_gaps, dense_jacobian, evaluate, leg_accelerations
 from cilia_gym.testing import finite_difference_jacobian
 
 
@@ -46,6 +46,38 @@ def test_robot_jacobian_on_the_friction_ramp_matches_finite_differences(thesis):
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-4
     stepped = dense_jacobian(thesis.model, thesis.inputs, y)
     assert np.max(np.abs(analytic - stepped) / scale) > 1e-3  # the ramp's terms are in it
+
+
+@pytest.fixture(scope="module")
+def local_penalty():
+    """The thesis robot with one penalty constraint per element (the -v1/-v2 envs' mode),
+    whose gradients the kernels sum over their elements only (constraint_support)."""
+    scene = build_scene("thesis", ["penalty.mode=local", "leg.internal_damping=1e-3"])
+    return scene, robot_states(scene)["moving"]
+
+
+def test_local_penalty_accelerations_solve_the_full_mass_matrix(local_penalty):
+    scene, y = local_penalty
+    model = scene.model
+    mode = contact_flags(model, y)
+    evaluation = evaluate(model, scene.inputs, y, True, mode)  # its leg_mass holds rho M + lambda sum g g^T
+    assert evaluation.leg_gradients.shape[1] == model.x_dofs.shape[0]  # one constraint per element
+    acceleration = leg_accelerations(model, evaluation.leg_force, evaluation.leg_gradients)
+    f0 = model.first_dof
+    for k in range(model.legs):
+        # the matrix's condition number is ~1e10 (lambda g g^T against rho M), so the check is
+        # the normwise relative residual of a backward-stable solve, not the forward error
+        matrix, force, a = evaluation.leg_mass[k][f0:, f0:], evaluation.leg_force[k][f0:], acceleration[k][f0:]
+        residual = np.linalg.norm(matrix @ a - force) / (np.linalg.norm(matrix, 2) * np.linalg.norm(a))
+        assert residual < 1e-10
+
+
+def test_local_penalty_robot_jacobian_matches_finite_differences(local_penalty):
+    scene, y = local_penalty
+    analytic = dense_jacobian(scene.model, scene.inputs, y)
+    numeric = finite_difference_jacobian(scene.model, scene.inputs, y)
+    scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6
+    assert np.max(np.abs(analytic - numeric) / scale) < 1e-4
 
 
 @pytest.mark.slow

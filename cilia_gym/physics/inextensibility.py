@@ -44,9 +44,25 @@ def constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, first_element, la
                 gradient[x_dofs[e, k]] += 2.0 * w * xs * dphi[p, k]
                 gradient[y_dofs[e, k]] += 2.0 * w * ys * dphi[p, k]
     rate = 0.0
-    for i in range(gradient.shape[0]):
+    first, end = constraint_support(x_dofs, y_dofs, first_element, last_element)
+    for i in range(first, end):
         rate += gradient[i] * v[i]
     return measure, rate, quadratic_rate
+
+
+@njit(cache=True)
+def constraint_support(x_dofs, y_dofs, first_element, last_element):
+    """The range [first, end) of leg unknowns that holds every nonzero of a constraint's
+    gradient g and of H u (the unknowns of its elements). In the local mode it is one
+    element's 8 of the leg's 4n: loops over it skip only exact zeros, so their sums are the
+    same to the bit as over all unknowns."""
+    first = x_dofs[first_element, 0]
+    end = first
+    for e in range(first_element, last_element):
+        for k in range(4):
+            first = min(first, x_dofs[e, k], y_dofs[e, k])
+            end = max(end, x_dofs[e, k] + 1, y_dofs[e, k] + 1)
+    return first, end
 
 
 @njit(cache=True)
@@ -109,19 +125,26 @@ def add_inextensibility_penalty(
         g = gradients[c]
         measure, rate, quadratic_rate = constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, e0, e1, g)
         strength = quadratic_rate + 2.0 * eta * mu * rate + eta * eta * measure
-        for i in range(m):
+        first, end = constraint_support(x_dofs, y_dofs, e0, e1)
+        for i in range(first, end):
             force[i] -= penalty_lambda * strength * g[i]
         if with_jacobian:
-            for i in range(m):
-                for j in range(m):
-                    mass[i, j] += penalty_lambda * g[i] * g[j]
             hessian_times(v, x_dofs, y_dofs, qp_weight, dphi, e0, e1, hv)
             # d/dq: -lambda [g (2 eta mu H v + eta^2 g)^T + strength H]
             # d/dv: -lambda g (2 H v + 2 eta mu g)^T
-            for i in range(m):
-                for j in range(m):
-                    dforce_dq[i, j] -= penalty_lambda * g[i] * (2.0 * eta * mu * hv[j] + eta * eta * g[j])
-                    dforce_dv[i, j] -= penalty_lambda * g[i] * (2.0 * hv[j] + 2.0 * eta * mu * g[j])
+            # inner loops on views from 0: an index numba knows to be >= 0 needs no
+            # wraparound check, so the loop vectorises
+            g_support = g[first:end]
+            hv_support = hv[first:end]
+            for i in range(first, end):
+                scaled = penalty_lambda * g[i]
+                mass_row = mass[i, first:end]
+                dq_row = dforce_dq[i, first:end]
+                dv_row = dforce_dv[i, first:end]
+                for j in range(end - first):
+                    mass_row[j] += scaled * g_support[j]
+                    dq_row[j] -= scaled * (2.0 * eta * mu * hv_support[j] + eta * eta * g_support[j])
+                    dv_row[j] -= scaled * (2.0 * hv_support[j] + 2.0 * eta * mu * g_support[j])
             add_hessian(-penalty_lambda * strength, x_dofs, y_dofs, slope_element, e0, e1, dforce_dq)
 
 
@@ -139,13 +162,17 @@ def subtract_mass_derivative(
         e0 = constraint_elements[c]
         e1 = constraint_elements[c + 1]
         constraint_gradient(q, acceleration, x_dofs, y_dofs, qp_weight, dphi, e0, e1, g)
+        first, end = constraint_support(x_dofs, y_dofs, e0, e1)
         ga = 0.0
-        for i in range(m):
+        for i in range(first, end):
             ga += g[i] * acceleration[i]
         hessian_times(acceleration, x_dofs, y_dofs, qp_weight, dphi, e0, e1, ha)
-        for i in range(m):
-            for j in range(m):
-                dforce_dq[i, j] -= penalty_lambda * g[i] * ha[j]
+        ha_support = ha[first:end]  # views from 0: see add_inextensibility_penalty
+        for i in range(first, end):
+            scaled = penalty_lambda * g[i]
+            dq_row = dforce_dq[i, first:end]
+            for j in range(end - first):
+                dq_row[j] -= scaled * ha_support[j]
         add_hessian(-penalty_lambda * ga, x_dofs, y_dofs, slope_element, e0, e1, dforce_dq)
 
 
