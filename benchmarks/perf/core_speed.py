@@ -20,6 +20,8 @@ Parts:
   cantilever  cantilever_tip_load, n = 17, local penalty, 10 s, P l^2/K_M = 1, 2, 5, 10:
               steps, wall, final tip against the static solution (new code; budget per run).
   scaling     wall per step per leg-node for N = 3 ... 243 legs (n = 5) and n = 3 ... 33 (N = 9).
+  env_kernels (not in the default set) the kernels on a CiliaBot-v2 state under random base
+              moments, and the wall of an env step split by kernel (cost x count).
   env_step    (not in the default set; its baseline must have the env step kernel, e.g.
               b4be6f9) microseconds per env.step outside the step kernel: random rate
               targets, the thesis controller, random base moments on the -v1 ids.
@@ -140,11 +142,15 @@ def _kernels(task: dict) -> dict:
             system.newton_solve(model, blocks, real, c_real, b)
             system.newton_solve(model, blocks, complex_, c_complex, b + 0j)
 
-    scene = build_scene("thesis")
-    y = simulate(scene, t_final=1.0, dt_out=1.0).y[-1]
-    model, inputs = scene.model, scene.inputs
+    if "env" in task:
+        model, inputs, y, env = _env_state(task["env"])
+        h = 0.003  # a typical step under random actions
+    else:
+        scene = build_scene("thesis")
+        y = simulate(scene, t_final=1.0, dt_out=1.0).y[-1]
+        model, inputs, h = scene.model, scene.inputs, 0.01
     mode = system.contact_flags(model, y)
-    c_real, c_complex = 3.6378 / 0.01, (2.681 + 3.0504j) / 0.01
+    c_real, c_complex = 3.6378 / h, (2.681 + 3.0504j) / h
     blocks = system.newton_blocks(model, inputs, y, mode)
     real = system.newton_factor(model, blocks, c_real)
     complex_ = system.newton_factor(model, blocks, c_complex)
@@ -156,13 +162,61 @@ def _kernels(task: dict) -> dict:
         fn(count)
         return 1e6 * (time.perf_counter() - start) / count
 
-    return {
+    row = {
         "rhs_us": timed(lambda n: repeat_rhs(model, inputs, y, mode, n), 5000),
         "jacobian_us": timed(lambda n: repeat_jacobian(model, inputs, y, mode, n), 2000),
         "factor_pair_us": timed(lambda n: repeat_factor(model, blocks, c_real, c_complex, n), 2000),
         "solve_pair_us": timed(lambda n: repeat_solve(model, blocks, real, complex_, c_real, c_complex, b, n), 5000),
         "refresh_pair_us": timed(lambda n: repeat_refresh(model, inputs, real, complex_, c_real, c_complex, y, n), 2000),
     }
+    if "env" in task:
+        row.update(_env_cost(env, row))
+    return row
+
+
+def _env_state(env_id: str):
+    """(model, inputs, state, env) of a registered env after 20 seeded random actions."""
+    import gymnasium as gym
+    import numpy as np
+
+    import cilia_gym  # noqa: F401
+    from cilia_gym.envs.kernels import control_inputs
+
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=0)
+    rng = np.random.default_rng(SEED)
+    for _ in range(20):
+        action = rng.uniform(-1.0, 1.0, env.action_space.shape)
+        env.step(action)
+    inputs = control_inputs(env._base_inputs, env.layout, action)
+    return env.scene.model, inputs, env._episode["y"].copy(), env
+
+
+ENV_STEPS = 100
+
+
+def _env_cost(env, kernel_us: dict) -> dict:
+    """Wall and integrator counts per env step over ENV_STEPS seeded random actions, and the
+    part of the wall the kernels explain (their cost on one state x their counts)."""
+    import numpy as np
+
+    env.reset(seed=0)
+    rng = np.random.default_rng(SEED)
+    start = time.perf_counter()
+    for _ in range(ENV_STEPS):
+        env.step(rng.uniform(-1.0, 1.0, env.action_space.shape))
+    row = {"env_step_us": 1e6 * (time.perf_counter() - start) / ENV_STEPS}
+    stats = env.solver_stats
+    per_step = {name: getattr(stats, name) / ENV_STEPS
+                for name in ("steps", "rhs_evals", "jac_evals", "factorizations", "linear_solves")}
+    row.update({f"{name}_per_env_step": value for name, value in per_step.items()})
+    shares = {"rhs_share_us": per_step["rhs_evals"] * kernel_us["rhs_us"],
+              "jacobian_share_us": per_step["jac_evals"] * kernel_us["jacobian_us"],
+              "factor_share_us": per_step["factorizations"] / 2 * kernel_us["factor_pair_us"],
+              "solve_share_us": per_step["linear_solves"] / 2 * kernel_us["solve_pair_us"]}
+    row.update(shares)
+    row["unexplained_us"] = row["env_step_us"] - sum(shares.values())
+    return row
 
 
 def _cantilever(task: dict) -> dict:
@@ -241,6 +295,8 @@ def _env_step(task: dict) -> dict:
 
 
 DEFAULT_PARTS = "thesis,random,kernels,cantilever,scaling"
+ALL_PARTS = DEFAULT_PARTS.split(",") + ["env_kernels", "env_step"]
+ENV_KERNELS_ID = "CiliaBot-v2"  # base moments at full scale: local penalty, Kelvin-Voigt damping, reaction
 WORKERS = {"thesis": _thesis, "random": _random, "kernels": _kernels, "cantilever": _cantilever, "scaling": _scaling,
            "env_step": _env_step}
 
@@ -305,6 +361,12 @@ def ratio(old: dict, new: dict, key: str) -> str:
     return f"{old[key] / new[key]:.2f}"
 
 
+def comparison_rows(result: dict, keys) -> list[str]:
+    """Table rows ``| name | old | new | old / new |`` for (key, name) pairs."""
+    return [f"| {name} | {cell(result['old'], key)} | {cell(result['new'], key)} | {ratio(result['old'], result['new'], key)} |"
+            for key, name in keys]
+
+
 def main() -> None:
     if len(sys.argv) > 2 and sys.argv[1] == "--worker":
         task = json.loads(sys.argv[2])
@@ -317,10 +379,13 @@ def main() -> None:
     parser.add_argument("--baseline", default="9b611e4", help="commit to compare against")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--parts", default=DEFAULT_PARTS,
-                        help="comma-separated, among " + ",".join(WORKERS))
+                        help="comma-separated, among " + ",".join(ALL_PARTS))
     args = parser.parse_args()
-    info = announce_machine()
     parts = args.parts.split(",")
+    unknown = sorted(set(parts) - set(ALL_PARTS))
+    if unknown:
+        parser.error(f"--parts: unknown {unknown}, expected names among {ALL_PARTS}")
+    info = announce_machine()
     both = {"old": baseline_tree(args.baseline), "new": ROOT}
     new_only = {"new": ROOT}
     lines = [f"Old = commit {args.baseline}, new = this checkout; medians of {args.repeats} runs, old and new alternating.", ""]
@@ -367,13 +432,26 @@ def main() -> None:
         result = measure(both, {"part": "kernels"}, args.repeats, 600)
         lines += ["## Kernels on a thesis state (9 legs, n = 5), microseconds per call", "",
                   "| kernel | old | new | old / new |", "|---|---|---|---|"]
-        for key, name in (("rhs_us", "right-hand side"), ("jacobian_us", "Jacobian (newton_blocks)"),
+        lines += comparison_rows(result, (("rhs_us", "right-hand side"), ("jacobian_us", "Jacobian (newton_blocks)"),
                           ("factor_pair_us", "real + complex factorization"), ("solve_pair_us", "real + complex solve"),
-                          ("refresh_pair_us", "real + complex P-law refresh (interface refactorization)")):
-            lines.append(f"| {name} | {cell(result['old'], key)} | {cell(result['new'], key)} "
-                         f"| {ratio(result['old'], result['new'], key)} |")
+                          ("refresh_pair_us", "real + complex P-law refresh (interface refactorization)")))
         lines.append("")
         print("\n".join(lines[-8:]), flush=True)
+
+    if "env_kernels" in parts:
+        result = measure(both, {"part": "kernels", "env": ENV_KERNELS_ID}, args.repeats, 900)
+        lines += [f"## Kernels on a {ENV_KERNELS_ID} state after 20 seeded random actions, microseconds per call, "
+                  f"and where an env step's time goes ({ENV_STEPS} random actions; kernel cost x count)", "",
+                  "| quantity | old | new | old / new |", "|---|---|---|---|"]
+        lines += comparison_rows(result, (
+            ("rhs_us", "right-hand side [us]"), ("jacobian_us", "Jacobian (newton_blocks) [us]"),
+            ("factor_pair_us", "real + complex factorization [us]"), ("solve_pair_us", "real + complex solve [us]"),
+            ("env_step_us", "wall per env step [us]"), ("steps_per_env_step", "integrator steps per env step"),
+            ("rhs_share_us", "in right-hand sides, per env step [us]"), ("jacobian_share_us", "in Jacobians, per env step [us]"),
+            ("factor_share_us", "in factorizations, per env step [us]"), ("solve_share_us", "in solves, per env step [us]"),
+            ("unexplained_us", "the rest of an env step (driver, observation, reward) [us]")))
+        lines.append("")
+        print("\n".join(lines[-14:]), flush=True)
 
     if "cantilever" in parts:
         lines += ["## cantilever_tip_load, n = 17, local penalty, 10 s, scene tolerance (new code; one run with a 120 s budget at c = 0)", "",
@@ -404,10 +482,7 @@ def main() -> None:
         result = measure(both, {"part": "env_step", "steps": 150}, args.repeats, 600)
         lines += ["## env.step outside the step kernel, microseconds per env step (150 steps per case)", "",
                   "| env, actions | old | new | old / new |", "|---|---|---|---|"]
-        for env_id, policy_name in ENV_STEP_CASES:
-            key = f"{env_id} {policy_name}"
-            lines.append(f"| {key} | {cell(result['old'], key)} | {cell(result['new'], key)} "
-                         f"| {ratio(result['old'], result['new'], key)} |")
+        lines += comparison_rows(result, [(f"{env_id} {policy}",) * 2 for env_id, policy in ENV_STEP_CASES])
         lines.append("")
         print("\n".join(lines[-6:]), flush=True)
 
