@@ -14,7 +14,7 @@ import numpy as np
 
 from .config import ConfigError, SceneConfig, load_config
 from .fem import HermiteMesh, build_mesh, hermite_shape
-from .physics.inextensibility import local_stretch
+from .physics.inextensibility import constraint_supports, local_stretch
 from .system import BODY_CLAMPED, BODY_FREE, BODY_NONE, Inputs, Model, rhs, state_sizes, unpack_state
 
 BODY_MODES = {"none": BODY_NONE, "clamped": BODY_CLAMPED, "free": BODY_FREE}
@@ -261,6 +261,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         gravity_load=mesh.gravity_load,
         slope_element=slope_element,
         constraint_elements=constraint_elements,
+        constraint_support=constraint_supports(mesh.x_dofs, mesh.y_dofs, constraint_elements),
         legs=legs,
         first_dof=first_dof,
         clamped_q=np.ascontiguousarray(q_legs[:, :4]),

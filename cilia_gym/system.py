@@ -36,7 +36,7 @@ from .physics.contact import body_contact_force, penetration, tip_contact_force
 from .physics.filament import (
     add_bending, add_gravity, add_internal_damping, add_internal_shear, add_tip_load, add_viscous_damping,
 )
-from .physics.inextensibility import add_inextensibility_penalty, constraint_support, subtract_mass_derivative
+from .physics.inextensibility import add_inextensibility_penalty, subtract_mass_derivative
 from .physics.springs import spring_force
 
 BODY_NONE = 0
@@ -58,7 +58,8 @@ class Model(NamedTuple):
     bending: np.ndarray
     gravity_load: np.ndarray
     slope_element: np.ndarray
-    constraint_elements: np.ndarray
+    constraint_elements: np.ndarray  # (C + 1,) element bounds of the C penalty constraints
+    constraint_support: np.ndarray  # (C, 2) [first, end) of each constraint's leg unknowns
     # legs
     legs: int
     first_dof: int
@@ -251,8 +252,8 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):  # noqa: C901 (one 
             )
         add_inextensibility_penalty(
             q, v, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi, model.slope_element,
-            model.constraint_elements, model.penalty_lambda, model.penalty_eta, model.penalty_mu,
-            force, leg_gradients[k], mass, dq, dv, with_jacobian,
+            model.constraint_elements, model.constraint_support, model.penalty_lambda, model.penalty_eta,
+            model.penalty_mu, force, leg_gradients[k], mass, dq, dv, with_jacobian,
         )
         if model.has_tip_load:
             add_tip_load(model.tip_force[0], model.tip_force[1], tip, force)
@@ -400,8 +401,8 @@ def leg_accelerations(model, leg_force, leg_gradients):
     (rho M)^-1 is stored column-major and its products are formed column by column: each
     entry is summed in the same order as in a row-by-row dot product (the same result to the
     bit), without a chain of dependent additions, and both products share one pass. Sums
-    with a gradient g_c run over its support only (``constraint_support``: one element's
-    unknowns in the local mode), which skips exact zeros and keeps the bits."""
+    with a gradient g_c run over its support only (``model.constraint_support``: one
+    element's unknowns in the local mode), which skips exact zeros and keeps the bits."""
     m = model.leg_unknowns
     f0 = model.first_dof
     free = model.free_unknowns
@@ -415,10 +416,8 @@ def leg_accelerations(model, leg_force, leg_gradients):
     rhs_small = np.empty(constraints)
     support = np.empty((constraints, 2), dtype=np.int64)  # [first, end) in free indices
     for c in range(constraints):
-        first, end = constraint_support(model.x_dofs, model.y_dofs, model.constraint_elements[c],
-                                        model.constraint_elements[c + 1])
-        support[c, 0] = max(first - f0, 0)
-        support[c, 1] = max(end - f0, 0)
+        support[c, 0] = max(model.constraint_support[c, 0] - f0, 0)
+        support[c, 1] = max(model.constraint_support[c, 1] - f0, 0)
     for k in range(model.legs):
         g = leg_gradients[k]
         u[:] = 0.0
@@ -529,11 +528,10 @@ def newton_blocks(model, inputs, y, contact_mode):
     evaluation = evaluate(model, inputs, y, True, contact_mode)
     leg_dq = evaluation.leg_dq
     acceleration = leg_accelerations(model, evaluation.leg_force, evaluation.leg_gradients)
-    q_legs, _, _, _ = unpack_state(model, y)
     for k in range(model.legs):
         subtract_mass_derivative(
-            q_legs[k], acceleration[k], model.x_dofs, model.y_dofs, model.qp_weight, model.dphi,
-            model.slope_element, model.constraint_elements, model.penalty_lambda, leg_dq[k],
+            acceleration[k], evaluation.leg_gradients[k], model.x_dofs, model.y_dofs, model.qp_weight, model.dphi,
+            model.slope_element, model.constraint_elements, model.constraint_support, model.penalty_lambda, leg_dq[k],
         )
     border = model.body_unknowns
     return NewtonBlocks(

@@ -51,7 +51,7 @@ def test_robot_jacobian_on_the_friction_ramp_matches_finite_differences(thesis):
 @pytest.fixture(scope="module")
 def local_penalty():
     """The thesis robot with one penalty constraint per element (the -v1/-v2 envs' mode),
-    whose gradients the kernels sum over their elements only (constraint_support)."""
+    whose gradients the kernels sum over their elements only (Model.constraint_support)."""
     scene = build_scene("thesis", ["penalty.mode=local", "leg.internal_damping=1e-3"])
     return scene, robot_states(scene)["moving"]
 
@@ -65,9 +65,10 @@ def test_local_penalty_accelerations_solve_the_full_mass_matrix(local_penalty):
     acceleration = leg_accelerations(model, evaluation.leg_force, evaluation.leg_gradients)
     f0 = model.first_dof
     for k in range(model.legs):
-        # the matrix's condition number is ~1e10 (lambda g g^T against rho M), so the check is
-        # the normwise relative residual of a backward-stable solve, not the forward error
         matrix, force, a = evaluation.leg_mass[k][f0:, f0:], evaluation.leg_force[k][f0:], acceleration[k][f0:]
+        # lambda g g^T against rho M makes the matrix badly conditioned, so the check is the
+        # normwise relative residual of a backward-stable solve, not the forward error
+        assert np.linalg.cond(matrix) > 1e6
         residual = np.linalg.norm(matrix @ a - force) / (np.linalg.norm(matrix, 2) * np.linalg.norm(a))
         assert residual < 1e-10
 

@@ -22,7 +22,8 @@ from numba import njit
 @njit(cache=True)
 def constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, first_element, last_element, gradient):
     """Fill ``gradient`` with g = dV/dq of one constraint over elements
-    [first_element, last_element); return (V, Vd = g.v, v.H.v)."""
+    [first_element, last_element); return (V, v.H.v). (Vd = g.v is the caller's sum over
+    the constraint's support.)"""
     gradient[:] = 0.0
     measure = 0.0
     quadratic_rate = 0.0
@@ -43,26 +44,21 @@ def constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, first_element, la
             for k in range(4):
                 gradient[x_dofs[e, k]] += 2.0 * w * xs * dphi[p, k]
                 gradient[y_dofs[e, k]] += 2.0 * w * ys * dphi[p, k]
-    rate = 0.0
-    first, end = constraint_support(x_dofs, y_dofs, first_element, last_element)
-    for i in range(first, end):
-        rate += gradient[i] * v[i]
-    return measure, rate, quadratic_rate
+    return measure, quadratic_rate
 
 
-@njit(cache=True)
-def constraint_support(x_dofs, y_dofs, first_element, last_element):
-    """The range [first, end) of leg unknowns that holds every nonzero of a constraint's
-    gradient g and of H u (the unknowns of its elements). In the local mode it is one
-    element's 8 of the leg's 4n: loops over it skip only exact zeros, so their sums are the
-    same to the bit as over all unknowns."""
-    first = x_dofs[first_element, 0]
-    end = first
-    for e in range(first_element, last_element):
-        for k in range(4):
-            first = min(first, x_dofs[e, k], y_dofs[e, k])
-            end = max(end, x_dofs[e, k] + 1, y_dofs[e, k] + 1)
-    return first, end
+def constraint_supports(x_dofs, y_dofs, constraint_elements):
+    """(C, 2): for each constraint the range [first, end) of leg unknowns that holds every
+    nonzero of its gradient g and of H u (the unknowns of its elements). In the local mode
+    it is one element's 8 of the leg's 4n: the kernels' loops over it skip only exact
+    zeros, so their sums are the same to the bit as over all unknowns. Built once per scene
+    (scene.build_scene)."""
+    supports = np.empty((len(constraint_elements) - 1, 2), dtype=np.int64)
+    for c in range(len(supports)):
+        e0, e1 = constraint_elements[c], constraint_elements[c + 1]
+        dofs = np.concatenate([x_dofs[e0:e1].ravel(), y_dofs[e0:e1].ravel()])
+        supports[c] = dofs.min(), dofs.max() + 1
+    return supports
 
 
 @njit(cache=True)
@@ -103,6 +99,7 @@ def add_inextensibility_penalty(
     dphi,
     slope_element,
     constraint_elements,
+    constraint_support,
     penalty_lambda,
     eta,
     mu,
@@ -114,7 +111,8 @@ def add_inextensibility_penalty(
     with_jacobian,
 ):
     """Eq. 3.42 for every constraint; ``constraint_elements`` holds the element bounds
-    (c + 1 entries for c constraints). The gradients g_c go to ``gradients`` (C, m): the
+    (c + 1 entries for c constraints) and ``constraint_support`` their unknowns
+    (:func:`constraint_supports`). The gradients g_c go to ``gradients`` (C, m): the
     mass matrix is rho M + lambda sum_c g_c g_c^T, which the caller inverts by Woodbury;
     with the Jacobian the rank-C term is also added to ``mass``."""
     m = q.shape[0]
@@ -123,9 +121,12 @@ def add_inextensibility_penalty(
         e0 = constraint_elements[c]
         e1 = constraint_elements[c + 1]
         g = gradients[c]
-        measure, rate, quadratic_rate = constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, e0, e1, g)
+        first, end = constraint_support[c, 0], constraint_support[c, 1]
+        measure, quadratic_rate = constraint_gradient(q, v, x_dofs, y_dofs, qp_weight, dphi, e0, e1, g)
+        rate = 0.0
+        for i in range(first, end):
+            rate += g[i] * v[i]
         strength = quadratic_rate + 2.0 * eta * mu * rate + eta * eta * measure
-        first, end = constraint_support(x_dofs, y_dofs, e0, e1)
         for i in range(first, end):
             force[i] -= penalty_lambda * strength * g[i]
         if with_jacobian:
@@ -150,19 +151,20 @@ def add_inextensibility_penalty(
 
 @njit(cache=True)
 def subtract_mass_derivative(
-    q, acceleration, x_dofs, y_dofs, qp_weight, dphi, slope_element, constraint_elements, penalty_lambda, dforce_dq
+    acceleration, gradients, x_dofs, y_dofs, qp_weight, dphi, slope_element, constraint_elements, constraint_support,
+    penalty_lambda, dforce_dq,
 ):
     """The mass matrix depends on q through lambda g g^T, so the Jacobian of the explicit
     form a = M(q)^-1 F needs dF/dq - d(M a)/dq, with
-    d(lambda g (g.a))/dq = lambda [(g.a) H + g (H a)^T]."""
-    m = q.shape[0]
-    g = np.empty(m)
+    d(lambda g (g.a))/dq = lambda [(g.a) H + g (H a)^T]. ``gradients`` (C, m) are the g_c
+    at q that :func:`add_inextensibility_penalty` filled."""
+    m = acceleration.shape[0]
     ha = np.empty(m)
     for c in range(constraint_elements.shape[0] - 1):
         e0 = constraint_elements[c]
         e1 = constraint_elements[c + 1]
-        constraint_gradient(q, acceleration, x_dofs, y_dofs, qp_weight, dphi, e0, e1, g)
-        first, end = constraint_support(x_dofs, y_dofs, e0, e1)
+        g = gradients[c]
+        first, end = constraint_support[c, 0], constraint_support[c, 1]
         ga = 0.0
         for i in range(first, end):
             ga += g[i] * acceleration[i]
