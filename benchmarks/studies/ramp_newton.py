@@ -7,7 +7,7 @@ actions. Each env step is classified by the tips' depths at its start and end: a
 entered or left the terrain, a tip within the first millimetre at the start, or neither.
 The table gives the Newton-rejected and the accepted integrator steps of each class. The
 env step with the most Newton rejections at the last d_f is then replayed one accepted
-step at a time (``max_steps`` = 1, 2, ...). For every accepted step after which the
+step at a time (``replay.accepted_steps``). For every accepted step after which the
 rejections grew, it lists the tips within 3 mm of the surface, with their depth and
 their normal and tangential speeds. Result: ``benchmarks/results/ramp_newton.md``.
 """
@@ -21,9 +21,10 @@ import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.envs.kernels import clipped_action, control_inputs
-from cilia_gym.system import contact_gaps, integrate_robot
+from cilia_gym.system import contact_gaps
 
 from ..common import announce_machine, log, write_report
+from .replay import accepted_steps
 
 CLASSES = ("a tip entered or left", "a tip within 1 mm at the start", "neither")
 
@@ -60,10 +61,9 @@ def replay(depth: float, snapshot: dict, action: np.ndarray) -> list[str]:
     inputs = control_inputs(env._base_inputs, env.layout, clipped_action(action)[0])
     nq, free, tip = env.scene.n_positions, model.free_unknowns, model.leg_unknowns - 4 - model.first_dof
     t0, lines, previous = snapshot["time"], [], 0
-    for accepted in range(1, 400):
-        options = env.options._replace(max_steps=accepted)
-        result = integrate_robot(model, inputs, t0, snapshot["state"], t0 + env.control_dt, np.array([t0]), options,
-                                 snapshot["step_size"], np.zeros(1))
+    steps = accepted_steps(model, inputs, env.options, t0, snapshot["state"], t0 + env.control_dt,
+                           snapshot["step_size"])
+    for accepted, result in enumerate(steps, start=1):
         rejected = result.stats.rejected_newton
         if rejected > previous:
             gaps = contact_gaps(model, result.y)[:legs]
@@ -72,8 +72,6 @@ def replay(depth: float, snapshot: dict, action: np.ndarray) -> list[str]:
             lines.append(f"| {accepted - 1} | {1e3 * (result.t - t0):.2f} | +{rejected - previous} | "
                          f"{'; '.join(near) or '-'} |")
         previous = rejected
-        if result.t >= t0 + env.control_dt - 1e-12:
-            break
     return lines
 
 

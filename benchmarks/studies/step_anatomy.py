@@ -8,7 +8,7 @@ rejections by cause, Newton iterations, right-hand sides, factorizations, contac
 
 Part 2: ``--replay`` env steps of CiliaBot-v2 (after 10 warm-up steps) replayed one accepted
 step at a time (``max_steps`` = 1, 2, ...: each replay repeats the same steps, so the k-th
-replay ends after the k-th step). For each env step it lists the accepted step sizes and
+replay ends after the k-th step; ``replay.accepted_steps``). For each env step it lists the accepted step sizes and
 splits the steps into
 
 * the climb after the control step's start (the new action): the steps until the step size
@@ -28,9 +28,10 @@ import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.envs.kernels import clipped_action, control_inputs
-from cilia_gym.system import integrate_robot
+from cilia_gym.radau import RadauStats
 
 from ..common import announce_machine, markdown_table, write_report
+from .replay import accepted_steps
 
 COUNT_ENVS = ("CiliaBot-v2", "CiliaBotRate-v2", "CiliaBotShear-v2")
 COUNTS = ("steps", "rejected_error", "rejected_newton", "rejected_event", "newton_iterations", "newton_failures",
@@ -60,19 +61,15 @@ def counts_per_env_step(env_id: str, steps: int) -> dict:
 
 def replay_step(env, inputs, t0: float, y0: np.ndarray, h0: float) -> list[dict]:
     """The accepted steps of one control step: size, rejections by cause, switches."""
-    t_end = t0 + env.control_dt
-    steps, previous_t, previous = [], t0, np.zeros(11)
-    for k in range(1, 500):
-        result = integrate_robot(env.scene.model, inputs, t0, y0.copy(), t_end, np.array([t_end]),
-                                 env.options._replace(max_steps=k), h0, np.zeros(1))
-        counts = np.array(result.stats, dtype=float)  # RadauStats order
-        change = counts - previous
-        steps.append({"h": result.t - previous_t, "rejected_error": int(change[1]), "rejected_newton": int(change[2]),
-                      "rejected_event": int(change[3]), "switches": int(change[10])})
-        previous, previous_t = counts, result.t
-        if result.t >= t_end:
-            return steps
-    raise RuntimeError(f"control step at t = {t0} did not finish within 500 accepted steps")
+    steps, previous_t, previous = [], t0, RadauStats(*np.zeros(len(RadauStats._fields), dtype=int))
+    for result in accepted_steps(env.scene.model, inputs, env.options, t0, y0, t0 + env.control_dt, h0):
+        stats = result.stats
+        steps.append({"h": result.t - previous_t, "rejected_error": stats.rejected_error - previous.rejected_error,
+                      "rejected_newton": stats.rejected_newton - previous.rejected_newton,
+                      "rejected_event": stats.rejected_event - previous.rejected_event,
+                      "switches": stats.event_switches - previous.event_switches})
+        previous, previous_t = stats, result.t
+    return steps
 
 
 def classify(steps: list[dict]) -> dict:
