@@ -74,6 +74,17 @@ v2_ppo_full_rate:
   env: CiliaBotRate-v2
   description: all 9 legs, the action is each leg's target basal rate (omega_i = action_i * 1 rad/s), tracked by the thesis P-law
 
+# gSDE (Raffin et al. 2022, rl-zoo3's pybullet settings): a leg's angle integrates its
+# rate, so independent noise at every 0.05 s step averages out; noise held for 2 s turns legs
+v2_ppo_full_rate_sde:
+  <<: *v1
+  env: CiliaBotRate-v2
+  description: as v2_ppo_full_rate, with gSDE exploration whose noise is resampled every 40 control steps (2 s)
+  use_sde: true
+  sde_sample_freq: 40
+  # gSDE's log_std scales the noise weights: -2 gives an action std of ~0.5 on 64 tanh features
+  policy_kwargs: "dict(log_std_init=-2, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
 v2_ppo_full_moment:
   <<: *v1
   env: CiliaBot-v2
