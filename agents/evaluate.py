@@ -109,12 +109,13 @@ def run_episode(env: gym.Env, policy: Predictor, seed: int, weight: float,
     """One deterministic episode from ``reset(seed=seed)``; appends rendered frames to ``frames``."""
     observation, info = env.reset(seed=seed)
     times, y_positions, step_work, lags = [info["time"]], [info["y_position"]], [], []
-    angles = [info["basal_angles"]]
+    angles, actions = [info["basal_angles"]], []
     episode_return, terminated, truncated = 0.0, False, False
     if frames is not None:
         frames.append(env.render())
     while not (terminated or truncated):
         action, _ = policy.predict(observation, deterministic=True)
+        actions.append(np.clip(np.asarray(action, dtype=float).ravel(), -1.0, 1.0))  # as the env applies it
         observation, reward, terminated, truncated, info = env.step(action)
         episode_return += reward
         times.append(info["time"])
@@ -127,7 +128,8 @@ def run_episode(env: gym.Env, policy: Predictor, seed: int, weight: float,
     reason = info.get("termination_reason", "time limit")  # the TimeLimit wrapper adds no reason
     metrics = episode_metrics(times, y_positions, step_work, lags, weight, ended_early=reason != "time limit",
                               basal_angles=angles)
-    return {"seed": seed, **metrics, "episode_return": episode_return, "termination_reason": reason}
+    return {"seed": seed, **metrics, "episode_return": episode_return, "termination_reason": reason,
+            "mean_action": np.mean(actions, axis=0).round(4).tolist()}
 
 
 def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
@@ -138,6 +140,8 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
         with np.errstate(invalid="ignore"):  # an infinite cost of transport has a nan std
             summary[name] = {"mean": float(np.mean(values)), "std": float(np.std(values))}
     summary["fraction_ended_early"] = float(np.mean([row["ended_early"] for row in rows]))
+    # which action dimensions the policy uses, and how hard (a policy that drives one leg shows it here)
+    summary["mean_action"] = np.mean([row["mean_action"] for row in rows], axis=0).round(4).tolist()
     return summary
 
 
@@ -188,6 +192,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
     lines = ["| metric | mean ± std |", "| --- | --- |"]
     lines += [f"| {name} | {summary[name]['mean']:.4g} ± {summary[name]['std']:.2g} |" for name in METRICS]
     lines.append(f"| fraction ended early | {summary['fraction_ended_early']:.2f} |")
+    lines.append(f"| mean action per dimension | {' '.join(f'{a:.2f}' for a in summary['mean_action'])} |")
     return "\n".join(lines)
 
 

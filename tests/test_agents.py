@@ -325,6 +325,9 @@ def test_named_policy_kwargs_reach_the_policy_and_bad_ones_are_named():
     _, fast = evaluate.evaluate_policy_metrics("CiliaBotRate-v0", kwargs, "thesis", 1, 0, policy_kwargs={"omega": 1.0})
     assert slow["policy_kwargs"] == {"omega": 0.25}
     assert fast["distance"]["mean"] > 2.0 * slow["distance"]["mean"] > 0.0
+    # in rate mode the thesis controller is the constant action -omega / max_rate on every leg
+    np.testing.assert_allclose(slow["mean_action"], [-0.25] * 9)
+    np.testing.assert_allclose(fast["mean_action"], [-1.0] * 9)
     with pytest.raises(ValueError, match="policy_kwargs.*'zero'"):
         evaluate.evaluate_policy_metrics("CiliaBotRate-v0", kwargs, "zero", 1, 0, policy_kwargs={"omega": 1.0})
 
