@@ -246,43 +246,70 @@ def bordered_solve(factor, x):
 
 class LegElimination(NamedTuple):
     """Each leg's interior unknowns eliminated: LU of the interior block and
-    coupling[k] = A_ii^-1 A_ib; ``schur`` (N, p, p) is each leg's A_bb - A_bi A_ii^-1 A_ib."""
+    coupling[k] = A_ii^-1 A_ib; ``schur`` (N, p, p) is each leg's A_bb - A_bi A_ii^-1 A_ib.
+
+    With ``band`` < 0 the interior blocks are dense and ``interior_lu`` is (N, mi, mi);
+    otherwise they are banded with ``band`` sub- and super-diagonals and ``interior_lu``
+    holds their band storage, (N, mi, 3 band + 1)."""
 
     interior_lu: np.ndarray
     interior_pivots: np.ndarray
     coupling: np.ndarray
     schur: np.ndarray
+    band: int
     ok: bool
 
 
 @njit(cache=True)
-def eliminate_interiors(blocks, interface, interior):
+def interior_solve(lu, pivots, band, x):
+    """x = A_ii^-1 x in place, with one leg's ``interior_lu`` and ``interior_pivots``."""
+    if band < 0:
+        lu_solve(lu, pivots, x)
+    else:
+        band_lu_solve(lu, band, band, pivots, x)
+
+
+@njit(cache=True)
+def eliminate_interiors(blocks, interface, interior, band):
     """Block elimination of every leg's interior unknowns.
 
     blocks: (N, m, m) leg blocks in leg-local free unknowns, dtype real or complex;
     interior: (mi,) local indices eliminated inside each leg; interface: (p,) local indices
-    shared with the interface system.
+    shared with the interface system. ``band`` >= 0: the interior blocks (in the order of
+    ``interior``) are zero outside ``band`` sub- and super-diagonals, and are factored in
+    band storage, O(mi band^2) instead of O(mi^3); entries outside the band are not read.
     """
     legs = blocks.shape[0]
     mi = interior.shape[0]
     p = interface.shape[0]
-    interior_lu = np.empty((legs, mi, mi), dtype=blocks.dtype)
+    if band < 0:
+        interior_lu = np.empty((legs, mi, mi), dtype=blocks.dtype)
+    else:  # zeros: the fill-in diagonals start empty
+        interior_lu = np.zeros((legs, mi, band_width(band, band)), dtype=blocks.dtype)
     interior_pivots = np.empty((legs, mi), dtype=np.int64)
     coupling = np.empty((legs, mi, p), dtype=blocks.dtype)
     schur = np.empty((legs, p, p), dtype=blocks.dtype)
     column = np.empty(mi, dtype=blocks.dtype)
     ok = True
     for k in range(legs):
-        for i in range(mi):
-            for j in range(mi):
-                interior_lu[k, i, j] = blocks[k, interior[i], interior[j]]
-        if not lu_factor(interior_lu[k], interior_pivots[k]):
+        lu = interior_lu[k]
+        if band < 0:
+            for i in range(mi):
+                for j in range(mi):
+                    lu[i, j] = blocks[k, interior[i], interior[j]]
+            factored = lu_factor(lu, interior_pivots[k])
+        else:
+            for i in range(mi):
+                for j in range(max(0, i - band), min(mi, i + band + 1)):
+                    lu[i, j - i + band] = blocks[k, interior[i], interior[j]]
+            factored = band_lu_factor(lu, band, band, interior_pivots[k])
+        if not factored:
             ok = False
             continue
         for j in range(p):
             for i in range(mi):
                 column[i] = blocks[k, interior[i], interface[j]]
-            lu_solve(interior_lu[k], interior_pivots[k], column)
+            interior_solve(lu, interior_pivots[k], band, column)
             coupling[k, :, j] = column
         for a in range(p):
             for b in range(p):
@@ -290,7 +317,7 @@ def eliminate_interiors(blocks, interface, interior):
                 for i in range(mi):
                     acc -= blocks[k, interface[a], interior[i]] * coupling[k, i, b]
                 schur[k, a, b] = acc
-    return LegElimination(interior_lu, interior_pivots, coupling, schur, ok)
+    return LegElimination(interior_lu, interior_pivots, coupling, schur, band, ok)
 
 
 @njit(cache=True)
@@ -320,7 +347,7 @@ def structured_solve(blocks, interface, interior, elimination, interface_factor,
     for k in range(legs):
         for i in range(mi):
             y[k, i] = rhs_legs[k, interior[i]]
-        lu_solve(elimination.interior_lu[k], elimination.interior_pivots[k], y[k])
+        interior_solve(elimination.interior_lu[k], elimination.interior_pivots[k], elimination.band, y[k])
         for a in range(p):
             acc = 0.0 * blocks[k, 0, 0]
             for i in range(mi):

@@ -202,6 +202,24 @@ def max_local_stretch(mesh: HermiteMesh, q_legs: np.ndarray) -> float:
     return float(max(local_stretch(np.ascontiguousarray(q), mesh.x_dofs, mesh.y_dofs, samples) for q in flat))
 
 
+# Node-by-node unknowns (X, X', Y, Y'), so an element couples 8 consecutive ones: every
+# local term of a leg's Newton block lies within 7 sub- and super-diagonals.
+ELEMENT_BAND = 7
+
+
+def leg_band(penalty_mode: str, interior_unknowns: int) -> int:
+    """Diagonals of the legs' interior Newton blocks for the structured solver, or -1 for
+    dense blocks. With the local penalty every term of a leg block is element-local, so the
+    block is banded; the global penalty's lambda g g^T (g over the whole leg) fills it.
+    Banded storage is used where its LU, ~mi b (2 b + 1) operations, beats the dense
+    mi^3 / 3 (mi >= 18 interior unknowns, i.e. n >= 6 nodes): the thesis' n = 5 legs keep
+    the dense LU."""
+    b = ELEMENT_BAND
+    if penalty_mode != "local" or interior_unknowns * b * (2 * b + 1) >= interior_unknowns ** 3 / 3:
+        return -1
+    return b
+
+
 def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scene:
     """Compile a config (object, scene name or path) into a :class:`Scene`."""
     if not isinstance(config, SceneConfig) or overrides:
@@ -300,6 +318,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         contact_point_offsets=contact_offsets,
         interface=interface,
         interior=interior,
+        leg_band=leg_band(config.penalty.mode, len(interior)),
         leg_unknowns=mesh.dofs,
         free_unknowns=free,
         body_unknowns=3 if body_mode == BODY_FREE else 0,

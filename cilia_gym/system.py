@@ -101,6 +101,7 @@ class Model(NamedTuple):
     # interface of the structured solver
     interface: np.ndarray  # leg-local indices of the interface unknowns (X(0), Y(0)) or empty
     interior: np.ndarray  # leg-local indices of the other free unknowns
+    leg_band: int  # sub- and super-diagonals of the legs' interior Newton blocks, -1 = dense (scene.leg_band)
     # sizes derived from the fields above (scene.build_scene). The kernels read them as
     # fields: every call of a function that takes the model increments and decrements the
     # reference count of each of its arrays, which costs more than a small helper's work.
@@ -626,7 +627,7 @@ def newton_factor(model, blocks, c):
     system reduced to the positions (multiplied by M): each leg's interior by its own LU,
     then the banded-plus-border interface system (:mod:`cilia_gym.linalg`)."""
     e_legs = leg_newton_blocks(blocks, c)
-    legs = eliminate_interiors(e_legs, model.interface, model.interior)
+    legs = eliminate_interiors(e_legs, model.interface, model.interior, model.leg_band)
     stiffness = blocks.interface_stiffness
     interface = BorderedBand(-(0.0 * c + stiffness.band), -(0.0 * c + stiffness.cols), -(0.0 * c + stiffness.rows),
                              -(0.0 * c + stiffness.corner), stiffness.kl, stiffness.ku)

@@ -104,14 +104,20 @@ def test_bordered_band_solves_like_numpy(dtype, border):
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
-def test_structured_solver_matches_a_dense_solve_of_the_assembled_system(dtype):
-    """N dense leg blocks coupled through p interface unknowns each to a bordered banded
-    interface system: the block elimination solves the assembled matrix."""
+@pytest.mark.parametrize("band", [-1, 3])
+def test_structured_solver_matches_a_dense_solve_of_the_assembled_system(dtype, band):
+    """N leg blocks coupled through p interface unknowns each to a bordered banded
+    interface system: the block elimination solves the assembled matrix, with dense
+    interior blocks (band -1) and with banded ones factored in band storage."""
     rng = np.random.default_rng(4)
-    legs, m, p, border = 5, 10, 4, 3
+    legs, m, p, border = 5, 18, 4, 3
     interface = np.arange(p, dtype=np.int64)
     interior = np.arange(p, m, dtype=np.int64)
     blocks = np.array([well_conditioned(rng, m, dtype) for _ in range(legs)])
+    if band >= 0:  # zero the interior blocks outside the band; the interface rows and columns stay full
+        i, j = np.meshgrid(interior, interior, indexing="ij")
+        blocks[:, i, j] *= np.abs(i - j) <= band
+        assert np.count_nonzero(blocks[0][np.ix_(interior, interior)]) < (m - p) ** 2 / 2
     coupling = random_bordered(rng, legs * p, border, 2 * p - 1, 2 * p - 1, dtype)
     # assembled system: unknowns leg by leg, then the border
     n = legs * m + border
@@ -124,8 +130,9 @@ def test_structured_solver_matches_a_dense_solve_of_the_assembled_system(dtype):
     dense[np.ix_(index, index)] += bordered_to_dense(coupling)
     b = random_matrix(rng, n, dtype)
 
-    elimination = eliminate_interiors(blocks, interface, interior)
+    elimination = eliminate_interiors(blocks, interface, interior, band)
     assert elimination.ok
+    assert elimination.interior_lu.shape[2] == (m - p if band < 0 else band_width(band, band))
     interface_matrix = BorderedBand(coupling.band.copy(), coupling.cols, coupling.rows, coupling.corner,
                                     coupling.kl, coupling.ku)
     add_leg_schur(interface_matrix, elimination)

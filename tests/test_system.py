@@ -6,7 +6,9 @@ import pytest
 from cilia_gym import build_scene
 from cilia_gym.scene import tip_positions
 from cilia_gym.solver import RadauSolver
-from cilia_gym.system import contact_flags, contact_gaps, dense_jacobian, evaluate, leg_accelerations
+from cilia_gym.system import (
+    contact_flags, contact_gaps, dense_jacobian, evaluate, leg_accelerations, newton_blocks, newton_factor, newton_solve,
+)
 from cilia_gym.testing import finite_difference_jacobian
 
 
@@ -79,6 +81,31 @@ def test_local_penalty_robot_jacobian_matches_finite_differences(local_penalty):
     numeric = finite_difference_jacobian(scene.model, scene.inputs, y)
     scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6
     assert np.max(np.abs(analytic - numeric) / scale) < 1e-4
+
+
+def test_local_penalty_legs_with_more_nodes_are_solved_in_band_storage():
+    """With the local penalty every term of a leg's Newton block is element-local: the
+    block has no entry outside the scene's band, and the Newton solve with the banded leg
+    factorization equals the one with dense leg LUs."""
+    scene = build_scene("thesis", ["penalty.mode=local", "leg.internal_damping=1e-3", "leg.nodes=9"])
+    model = scene.model
+    assert model.leg_band == 7
+    y = RadauSolver(model, scene.inputs, 0.0, scene.y0, rtol=1e-3, atol=1e-6).advance(0.3, [0.3])[0]
+    mode = contact_flags(model, y)
+    blocks = newton_blocks(model, scene.inputs, y, mode)
+    interior = model.interior
+    i, j = np.meshgrid(interior, interior, indexing="ij")
+    outside = np.abs(i - j) > model.leg_band
+    for matrix in (blocks.leg_mass, blocks.leg_dv, blocks.leg_stiffness):
+        assert np.all(matrix[:, i, j][:, outside] == 0.0)
+        assert np.count_nonzero(matrix[:, i, j][:, ~outside]) > 0
+    rhs = np.random.default_rng(3).standard_normal(y.shape[0])
+    dense_model = model._replace(leg_band=-1)
+    for c in (3.6378 / 0.003, (2.681 + 3.0504j) / 0.003):  # the real and complex Radau IIA shifts
+        b = rhs + 0.0 * c  # real or complex like c
+        banded = newton_solve(model, blocks, newton_factor(model, blocks, c), c, b)
+        dense = newton_solve(dense_model, blocks, newton_factor(dense_model, blocks, c), c, b)
+        np.testing.assert_allclose(banded, dense, rtol=1e-9, atol=1e-12 * np.abs(dense).max())
 
 
 @pytest.mark.slow
