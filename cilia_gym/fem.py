@@ -27,6 +27,9 @@ import numpy as np
 
 QUADRATURE_POINTS = 4
 DOFS_PER_NODE = 4
+# an element couples its two nodes' 8 consecutive unknowns: every element-local matrix of a
+# leg lies within this many sub- and super-diagonals
+ELEMENT_BAND = 2 * DOFS_PER_NODE - 1
 
 
 def hermite_shape(xi: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

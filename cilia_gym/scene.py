@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import ConfigError, SceneConfig, load_config
-from .fem import HermiteMesh, build_mesh, hermite_shape
+from .fem import ELEMENT_BAND, HermiteMesh, build_mesh, hermite_shape
 from .physics.inextensibility import constraint_supports, local_stretch
 from .system import BODY_CLAMPED, BODY_FREE, BODY_NONE, Inputs, Model, rhs, state_sizes, unpack_state
 
@@ -202,20 +202,17 @@ def max_local_stretch(mesh: HermiteMesh, q_legs: np.ndarray) -> float:
     return float(max(local_stretch(np.ascontiguousarray(q), mesh.x_dofs, mesh.y_dofs, samples) for q in flat))
 
 
-# Node-by-node unknowns (X, X', Y, Y'), so an element couples 8 consecutive ones: every
-# local term of a leg's Newton block lies within 7 sub- and super-diagonals.
-ELEMENT_BAND = 7
-
-
-def leg_band(penalty_mode: str, interior_unknowns: int) -> int:
+def leg_band(constraint_support: np.ndarray, interior_unknowns: int) -> int:
     """Diagonals of the legs' interior Newton blocks for the structured solver, or -1 for
-    dense blocks. With the local penalty every term of a leg block is element-local, so the
-    block is banded; the global penalty's lambda g g^T (g over the whole leg) fills it.
-    Banded storage is used where its LU, ~mi b (2 b + 1) operations, beats the dense
-    mi^3 / 3 (mi >= 18 interior unknowns, i.e. n >= 6 nodes): the thesis' n = 5 legs keep
-    the dense LU."""
+    dense blocks. Every term of a leg block is element-local (ELEMENT_BAND) except the
+    penalty's lambda g g^T: with the local penalty each g lives on one element, so the block
+    is banded, and so is the mass matrix, which system.leg_accelerations then factors in
+    band storage too; the global penalty's g over the whole leg fills both. Banded storage
+    is used where its LU, ~mi b (2 b + 1) operations, beats the dense mi^3 / 3 (mi >= 18
+    interior unknowns, i.e. n >= 6 nodes): the thesis' n = 5 legs keep the dense LU."""
     b = ELEMENT_BAND
-    if penalty_mode != "local" or interior_unknowns * b * (2 * b + 1) >= interior_unknowns ** 3 / 3:
+    widest = int(np.max(constraint_support[:, 1] - constraint_support[:, 0]))
+    if widest > b + 1 or interior_unknowns * b * (2 * b + 1) >= interior_unknowns ** 3 / 3:
         return -1
     return b
 
@@ -256,6 +253,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
     else:
         constraint_elements = np.arange(mesh.elements + 1, dtype=np.int64)
 
+    constraint_support = constraint_supports(mesh.x_dofs, mesh.y_dofs, constraint_elements)
     first_dof = 4 if clamped else 0
     free = mesh.dofs - first_dof
     # base position and slope on the interface: see cilia_gym.linalg
@@ -279,7 +277,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         gravity_load=mesh.gravity_load,
         slope_element=slope_element,
         constraint_elements=constraint_elements,
-        constraint_support=constraint_supports(mesh.x_dofs, mesh.y_dofs, constraint_elements),
+        constraint_support=constraint_support,
         legs=legs,
         first_dof=first_dof,
         clamped_q=np.ascontiguousarray(q_legs[:, :4]),
@@ -318,7 +316,7 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         contact_point_offsets=contact_offsets,
         interface=interface,
         interior=interior,
-        leg_band=leg_band(config.penalty.mode, len(interior)),
+        leg_band=leg_band(constraint_support, len(interior)),
         leg_unknowns=mesh.dofs,
         free_unknowns=free,
         body_unknowns=3 if body_mode == BODY_FREE else 0,

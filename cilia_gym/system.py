@@ -24,8 +24,8 @@ import numpy as np
 from numba import njit
 
 from .linalg import (
-    BorderedBand, BorderedFactor, LegElimination, add_leg_schur, bordered_factor, bordered_to_dense,
-    bordered_zeros, eliminate_interiors, lu_factor, lu_solve, structured_solve,
+    BorderedBand, BorderedFactor, LegElimination, add_leg_schur, band_lu_factor, band_lu_solve, band_width,
+    bordered_factor, bordered_to_dense, bordered_zeros, eliminate_interiors, lu_factor, lu_solve, structured_solve,
 )
 from .radau import integrate, register_system
 from .physics.actuation import (
@@ -395,6 +395,47 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
 
 @njit(cache=True)
 def leg_accelerations(model, leg_force, leg_gradients):
+    """Solve (rho M + lambda G G^T) a = F on each leg's free unknowns (see
+    :func:`woodbury_accelerations` and :func:`banded_accelerations`)."""
+    if model.leg_band >= 0:
+        return banded_accelerations(model, leg_force, leg_gradients)
+    return woodbury_accelerations(model, leg_force, leg_gradients)
+
+
+@njit(cache=True)
+def banded_accelerations(model, leg_force, leg_gradients):
+    """Legs factored in band storage (``model.leg_band`` >= 0, the local penalty): each
+    lambda g_c g_c^T lies within its element, so the whole mass matrix is banded and one band
+    LU per leg, O(n), solves it (the Woodbury form costs O(n^2) for the dense (rho M)^-1 and
+    O(n^3) for its C x C system at C = n - 1 constraints)."""
+    m = model.leg_unknowns
+    f0 = model.first_dof
+    free = model.free_unknowns
+    band = model.leg_band
+    acceleration = np.zeros((model.legs, m))
+    matrix = np.empty((free, band_width(band, band)))
+    pivots = np.empty(free, dtype=np.int64)
+    for k in range(model.legs):
+        matrix[:, :] = 0.0
+        for i in range(free):
+            for j in range(max(0, i - band), min(free, i + band + 1)):
+                matrix[i, j - i + band] = model.density * model.leg_mass[f0 + i, f0 + j]
+        for c in range(leg_gradients.shape[1]):
+            g = leg_gradients[k, c]
+            first = max(model.constraint_support[c, 0] - f0, 0)
+            end = max(model.constraint_support[c, 1] - f0, 0)
+            for i in range(first, end):
+                for j in range(first, end):
+                    matrix[i, j - i + band] += model.penalty_lambda * g[f0 + i] * g[f0 + j]
+        band_lu_factor(matrix, band, band, pivots)
+        a = acceleration[k, f0:]
+        a[:] = leg_force[k, f0:]
+        band_lu_solve(matrix, band, band, pivots, a)
+    return acceleration
+
+
+@njit(cache=True)
+def woodbury_accelerations(model, leg_force, leg_gradients):
     """Solve (rho M + lambda G G^T) a = F on each leg's free unknowns by the Woodbury
     identity with the precomputed (rho M)^-1: O(C m^2) per leg instead of an LU.
     Returns full (N, 4n) accelerations (zero on clamped unknowns).
@@ -609,14 +650,16 @@ class NewtonFactor(NamedTuple):
 
 
 @njit(cache=True)
-def leg_newton_blocks(blocks, c):
-    """c^2 M - c D - K of every leg, in one pass (no temporaries)."""
+def leg_newton_blocks(blocks, c, band):
+    """c^2 M - c D - K of every leg, in one pass (no temporaries); with ``band`` >= 0 (the
+    model's leg_band: M, D, K are zero outside it) only the band is formed."""
     legs, m, _ = blocks.leg_mass.shape
     e_legs = np.full((legs, m, m), 0.0 * c)  # real or complex like c
     c2 = c * c
+    reach = m if band < 0 else band
     for k in range(legs):
         for i in range(m):
-            for j in range(m):
+            for j in range(max(0, i - reach), min(m, i + reach + 1)):
                 e_legs[k, i, j] = c2 * blocks.leg_mass[k, i, j] - c * blocks.leg_dv[k, i, j] - blocks.leg_stiffness[k, i, j]
     return e_legs
 
@@ -626,7 +669,7 @@ def newton_factor(model, blocks, c):
     """Factor E(c) = c^2 M - c D - K, the Newton matrix (c I - J) of the first-order
     system reduced to the positions (multiplied by M): each leg's interior by its own LU,
     then the banded-plus-border interface system (:mod:`cilia_gym.linalg`)."""
-    e_legs = leg_newton_blocks(blocks, c)
+    e_legs = leg_newton_blocks(blocks, c, model.leg_band)
     legs = eliminate_interiors(e_legs, model.interface, model.interior, model.leg_band)
     stiffness = blocks.interface_stiffness
     interface = BorderedBand(-(0.0 * c + stiffness.band), -(0.0 * c + stiffness.cols), -(0.0 * c + stiffness.rows),
@@ -688,6 +731,7 @@ def newton_solve(model, blocks, factor, c, b):
     dtype = factor.e_legs.dtype
     rhs_legs = np.zeros((legs, free), dtype=dtype)
     rhs_interface = np.zeros(n_band + body, dtype=dtype)
+    reach = free if model.leg_band < 0 else model.leg_band  # M and D are zero outside the legs' band
     for k in range(legs):
         o = k * free
         # M (b_v + c b_q) - D b_q column by column: each entry summed in the order of a
@@ -695,7 +739,7 @@ def newton_solve(model, blocks, factor, c, b):
         for j in range(free):
             velocity_part = b[nq + o + j] + c * b[o + j]
             position_part = b[o + j]
-            for i in range(free):
+            for i in range(max(0, j - reach), min(free, j + reach + 1)):
                 rhs_legs[k, i] += blocks.leg_mass[k, i, j] * velocity_part - blocks.leg_dv[k, i, j] * position_part
         if model.has_rate_control:
             for a in range(2):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cilia_gym.fem import build_mesh, hermite_shape
+from cilia_gym.fem import ELEMENT_BAND, build_mesh, hermite_shape
 
 
 def closed_form(h):
@@ -43,6 +43,19 @@ def test_element_matrices_match_closed_form(nodes):
     # the Y field carries no gravity load (gravity acts along +X)
     assert np.all(mesh.gravity_load[mesh.y_dofs.ravel()] == 0.0)
     np.testing.assert_allclose(mesh.gravity_load.sum(), 1.3, rtol=1e-12)  # values sum to l; slope entries cancel per element
+
+
+def test_leg_matrices_lie_within_the_element_band():
+    """The kernels skip the entries outside ELEMENT_BAND diagonals (physics/filament.py,
+    the banded leg factorization): exact only if every element-local matrix is zero there,
+    and the band must be the narrowest that holds an element's unknowns."""
+    mesh = build_mesh(1.3, 9)
+    rows, cols = np.indices((mesh.dofs, mesh.dofs))
+    outside = np.abs(rows - cols) > ELEMENT_BAND
+    for matrix in (mesh.mass, mesh.bending, mesh.slope):
+        assert np.all(matrix[outside] == 0.0)
+    element = np.concatenate([mesh.x_dofs[3], mesh.y_dofs[3]])
+    assert element.max() - element.min() == ELEMENT_BAND
 
 
 def test_shape_functions_interpolate_nodal_values_and_slopes():

@@ -50,11 +50,13 @@ def test_robot_jacobian_on_the_friction_ramp_matches_finite_differences(thesis):
     assert np.max(np.abs(analytic - stepped) / scale) > 1e-3  # the ramp's terms are in it
 
 
-@pytest.fixture(scope="module")
-def local_penalty():
+@pytest.fixture(scope="module", params=[5, 9])
+def local_penalty(request):
     """The thesis robot with one penalty constraint per element (the -v1/-v2 envs' mode),
-    whose gradients the kernels sum over their elements only (Model.constraint_support)."""
-    scene = build_scene("thesis", ["penalty.mode=local", "leg.internal_damping=1e-3"])
+    whose gradients the kernels sum over their elements only (Model.constraint_support):
+    with n = 5 nodes (dense leg LUs, Woodbury accelerations) and n = 9 (band storage)."""
+    scene = build_scene("thesis", ["penalty.mode=local", "leg.internal_damping=1e-3", f"leg.nodes={request.param}"])
+    assert (scene.model.leg_band >= 0) == (request.param == 9)
     return scene, robot_states(scene)["moving"]
 
 

@@ -19,7 +19,8 @@ Parts:
               on a thesis state.
   cantilever  cantilever_tip_load, n = 17, local penalty, 10 s, P l^2/K_M = 1, 2, 5, 10:
               steps, wall, final tip against the static solution (new code; budget per run).
-  scaling     wall per step per leg-node for N = 3 ... 243 legs (n = 5) and n = 3 ... 33 (N = 9).
+  scaling     wall per step per leg-node for N = 3 ... 243 legs (n = 5) and n = 3 ... 33 (N = 9),
+              and n = 3 ... 33 with the local penalty (banded leg factorization for n >= 6).
   env_kernels (not in the default set) the kernels on a CiliaBot-v2 state under random base
               moments, and the wall of an env step split by kernel (cost x count).
   env_step    (not in the default set; its baseline must have the env step kernel, e.g.
@@ -242,7 +243,8 @@ def _scaling(task: dict) -> dict:
     from cilia_gym import build_scene
     from cilia_gym.simulate import simulate
 
-    overrides = [f"robot.legs={task['legs']}", f"leg.nodes={task['nodes']}", "robot.initial_state=metachronal"]
+    overrides = [f"robot.legs={task['legs']}", f"leg.nodes={task['nodes']}", "robot.initial_state=metachronal",
+                 f"penalty.mode={task['penalty']}"]
     scene = build_scene("thesis", overrides)
     simulate(scene, t_final=0.01, dt_out=0.01)
     result = simulate(scene, t_final=task["t_final"], dt_out=0.05)
@@ -467,13 +469,17 @@ def main() -> None:
 
     if "scaling" in parts:
         lines += ["## Cost against size (metachronal start, 1 s, rtol = atol = 1e-2; 120 s budget per run)", "",
-                  "| N | n | code | steps | wall [s] | us per step per leg-node |", "|---|---|---|---|---|---|"]
-        sizes = [(3, 5), (9, 5), (27, 5), (81, 5), (243, 5), (9, 3), (9, 9), (9, 17), (9, 33)]
-        for legs, nodes in sizes:
-            result = measure(both, {"part": "scaling", "legs": legs, "nodes": nodes, "t_final": 1.0}, args.repeats, 120)
+                  "| penalty | N | n | code | steps | wall [s] | us per step per leg-node |",
+                  "|---|---|---|---|---|---|---|"]
+        sizes = [("global", legs, 5) for legs in (3, 9, 27, 81, 243)]
+        sizes += [(penalty, 9, nodes) for penalty in ("global", "local") for nodes in (3, 5, 9, 17, 33)
+                  if (penalty, nodes) != ("global", 5)]
+        for penalty, legs, nodes in sizes:
+            task = {"part": "scaling", "legs": legs, "nodes": nodes, "penalty": penalty, "t_final": 1.0}
+            result = measure(both, task, args.repeats, 120)
             for code in ("old", "new"):
                 row = result[code]
-                lines.append(f"| {legs} | {nodes} | {code} | {cell(row, 'steps')} | {cell(row, 'wall_s')} "
+                lines.append(f"| {penalty} | {legs} | {nodes} | {code} | {cell(row, 'steps')} | {cell(row, 'wall_s')} "
                              f"| {cell(row, 'us_per_step_per_leg_node')} |")
             print("\n".join(lines[-2:]), flush=True)
         lines.append("")

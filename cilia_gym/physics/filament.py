@@ -6,20 +6,23 @@ Unknowns of one leg follow :mod:`cilia_gym.fem` (node by node: X, X', Y, Y').
 import numpy as np
 from numba import njit
 
+from ..fem import ELEMENT_BAND
+
 
 @njit(cache=True)
 def subtract_linear_term(matrix, coefficient, x, force, dforce_dx, with_jacobian):
     """force -= coefficient matrix x, and dforce_dx -= coefficient matrix: a term linear in
-    the positions or the velocities with a constant matrix."""
+    the positions or the velocities with a constant FE matrix. The FE matrices are zero
+    outside ELEMENT_BAND diagonals; the loops skip those exact zeros (O(n), same bits)."""
     m = x.shape[0]
     for i in range(m):
         acc = 0.0
-        for j in range(m):
+        for j in range(max(0, i - ELEMENT_BAND), min(m, i + ELEMENT_BAND + 1)):
             acc += matrix[i, j] * x[j]
         force[i] -= coefficient * acc
     if with_jacobian:
         for i in range(m):
-            for j in range(m):
+            for j in range(max(0, i - ELEMENT_BAND), min(m, i + ELEMENT_BAND + 1)):
                 dforce_dx[i, j] -= coefficient * matrix[i, j]
 
 
