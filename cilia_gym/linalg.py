@@ -142,6 +142,49 @@ def band_lu_solve(band, kl, ku, pivots, b):
         b[i] = acc / band[i, kl]
 
 
+@njit(cache=True)
+def band_ldl_factor(lower, b):
+    """In-place LDL^T of a symmetric positive definite banded matrix (no pivoting), stored
+    as its lower band: lower[i, b + j - i] = A[i, j] for i - b <= j <= i. On return the
+    strictly lower part holds L and the last column D. Returns False if a pivot D_i <= 0
+    (not positive definite)."""
+    n = lower.shape[0]
+    for i in range(n):
+        first = max(0, i - b)
+        row_i = lower[i]
+        for j in range(first, i):
+            row_j = lower[j]
+            acc = row_i[b + j - i]
+            for k in range(first, j):
+                acc -= row_i[b + k - i] * lower[k, b] * row_j[b + k - j]
+            row_i[b + j - i] = acc / lower[j, b]
+        diagonal = row_i[b]
+        for k in range(first, i):
+            diagonal -= row_i[b + k - i] * row_i[b + k - i] * lower[k, b]
+        if not diagonal > 0.0:
+            return False
+        row_i[b] = diagonal
+    return True
+
+
+@njit(cache=True)
+def band_ldl_solve(lower, b, x):
+    """Solve A x = rhs in place with a factor from :func:`band_ldl_factor`."""
+    n = lower.shape[0]
+    for i in range(n):
+        acc = x[i]
+        for k in range(max(0, i - b), i):
+            acc -= lower[i, b + k - i] * x[k]
+        x[i] = acc
+    for i in range(n):
+        x[i] /= lower[i, b]
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for k in range(i + 1, min(n, i + b + 1)):
+            acc -= lower[k, b + i - k] * x[k]
+        x[i] = acc
+
+
 class BorderedBand(NamedTuple):
     """[[A, B], [C, D]]: A banded (n, n) in band storage, B (n, b), C (b, n), D (b, b)."""
 

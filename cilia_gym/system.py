@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from .linalg import (
-    BorderedBand, BorderedFactor, LegElimination, add_leg_schur, band_lu_factor, band_lu_solve, band_width,
+    BorderedBand, BorderedFactor, LegElimination, add_leg_schur, band_ldl_factor, band_ldl_solve,
     bordered_factor, bordered_to_dense, bordered_zeros, eliminate_interiors, lu_factor, lu_solve, structured_solve,
 )
 from .radau import integrate, register_system
@@ -405,32 +405,35 @@ def leg_accelerations(model, leg_force, leg_gradients):
 @njit(cache=True)
 def banded_accelerations(model, leg_force, leg_gradients):
     """Legs factored in band storage (``model.leg_band`` >= 0, the local penalty): each
-    lambda g_c g_c^T lies within its element, so the whole mass matrix is banded and one band
-    LU per leg, O(n), solves it (the Woodbury form costs O(n^2) for the dense (rho M)^-1 and
-    O(n^3) for its C x C system at C = n - 1 constraints)."""
+    lambda g_c g_c^T lies within its element, so the whole (symmetric positive definite) mass
+    matrix is banded and one band LDL^T per leg, O(n), solves it (the Woodbury form costs
+    O(n^2) for the dense (rho M)^-1 and O(n^3) for its C x C system at C = n - 1
+    constraints). A pivot that is not positive (a non-finite state) gives NaN accelerations,
+    which the integrator reports as a failed step."""
     m = model.leg_unknowns
     f0 = model.first_dof
     free = model.free_unknowns
     band = model.leg_band
     acceleration = np.zeros((model.legs, m))
-    matrix = np.empty((free, band_width(band, band)))
-    pivots = np.empty(free, dtype=np.int64)
+    lower = np.empty((free, band + 1))
     for k in range(model.legs):
-        matrix[:, :] = 0.0
+        lower[:, :] = 0.0
         for i in range(free):
-            for j in range(max(0, i - band), min(free, i + band + 1)):
-                matrix[i, j - i + band] = model.density * model.leg_mass[f0 + i, f0 + j]
+            for j in range(max(0, i - band), i + 1):
+                lower[i, band + j - i] = model.density * model.leg_mass[f0 + i, f0 + j]
         for c in range(leg_gradients.shape[1]):
             g = leg_gradients[k, c]
             first = max(model.constraint_support[c, 0] - f0, 0)
             end = max(model.constraint_support[c, 1] - f0, 0)
             for i in range(first, end):
-                for j in range(first, end):
-                    matrix[i, j - i + band] += model.penalty_lambda * g[f0 + i] * g[f0 + j]
-        band_lu_factor(matrix, band, band, pivots)
+                for j in range(first, i + 1):
+                    lower[i, band + j - i] += model.penalty_lambda * g[f0 + i] * g[f0 + j]
         a = acceleration[k, f0:]
+        if not band_ldl_factor(lower, band):
+            a[:] = np.nan
+            continue
         a[:] = leg_force[k, f0:]
-        band_lu_solve(matrix, band, band, pivots, a)
+        band_ldl_solve(lower, band, a)
     return acceleration
 
 
@@ -659,8 +662,12 @@ def leg_newton_blocks(blocks, c, band):
     reach = m if band < 0 else band
     for k in range(legs):
         for i in range(m):
-            for j in range(max(0, i - reach), min(m, i + reach + 1)):
-                e_legs[k, i, j] = c2 * blocks.leg_mass[k, i, j] - c * blocks.leg_dv[k, i, j] - blocks.leg_stiffness[k, i, j]
+            # rows as views from the band's first column: loops over indices >= 0 vectorise
+            lo, hi = max(0, i - reach), min(m, i + reach + 1)
+            e_row, mass_row = e_legs[k, i, lo:hi], blocks.leg_mass[k, i, lo:hi]
+            dv_row, stiffness_row = blocks.leg_dv[k, i, lo:hi], blocks.leg_stiffness[k, i, lo:hi]
+            for j in range(hi - lo):
+                e_row[j] = c2 * mass_row[j] - c * dv_row[j] - stiffness_row[j]
     return e_legs
 
 
@@ -739,8 +746,10 @@ def newton_solve(model, blocks, factor, c, b):
         for j in range(free):
             velocity_part = b[nq + o + j] + c * b[o + j]
             position_part = b[o + j]
-            for i in range(max(0, j - reach), min(free, j + reach + 1)):
-                rhs_legs[k, i] += blocks.leg_mass[k, i, j] * velocity_part - blocks.leg_dv[k, i, j] * position_part
+            lo, hi = max(0, j - reach), min(free, j + reach + 1)  # views from lo: see leg_newton_blocks
+            rhs_part, mass_col, dv_col = rhs_legs[k, lo:hi], blocks.leg_mass[k, lo:hi, j], blocks.leg_dv[k, lo:hi, j]
+            for i in range(hi - lo):
+                rhs_part[i] += mass_col[i] * velocity_part - dv_col[i] * position_part
         if model.has_rate_control:
             for a in range(2):
                 for d in range(2):

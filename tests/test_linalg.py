@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from cilia_gym.linalg import (
-    BorderedBand, add_leg_schur, band_lu_factor, band_lu_solve, band_width, bordered_factor, bordered_solve,
+    BorderedBand, add_leg_schur, band_ldl_factor, band_ldl_solve, band_lu_factor, band_lu_solve, band_width,
+    bordered_factor, bordered_solve,
     bordered_to_dense, bordered_zeros, eliminate_interiors, lu_factor, lu_solve, structured_solve,
 )
 
@@ -101,6 +102,30 @@ def test_bordered_band_solves_like_numpy(dtype, border):
     np.testing.assert_allclose(x, np.linalg.solve(dense, b), rtol=1e-10, atol=1e-10)
     # the factorization leaves the matrix it was given untouched
     np.testing.assert_array_equal(bordered_to_dense(matrix), dense)
+
+
+def test_band_ldl_solves_symmetric_positive_definite_band_systems_and_refuses_indefinite_ones():
+    """The leg mass matrices' solver (system.banded_accelerations): A = B B^T + D with B
+    lower banded and D spanning six orders of magnitude."""
+    rng = np.random.default_rng(6)
+    n, b = 30, 4
+    lower_b = np.tril(rng.standard_normal((n, n))) * (np.subtract.outer(np.arange(n), np.arange(n)) <= b)
+    a = lower_b @ lower_b.T + np.diag(10.0 ** rng.uniform(-3, 3, n))
+    rows, cols = np.indices((n, n))
+    assert np.all(a[np.abs(rows - cols) > b] == 0.0) and np.count_nonzero(a[np.abs(rows - cols) == b]) > 0
+    lower = np.zeros((n, b + 1))
+    for i in range(n):
+        for j in range(max(0, i - b), i + 1):
+            lower[i, b + j - i] = a[i, j]
+    assert band_ldl_factor(lower, b)
+    x = rng.standard_normal(n)
+    solution = x.copy()
+    band_ldl_solve(lower, b, solution)
+    np.testing.assert_allclose(solution, np.linalg.solve(a, x), rtol=1e-9, atol=1e-12)
+    indefinite = np.zeros((n, b + 1))
+    indefinite[:, b] = 1.0
+    indefinite[n // 2, b] = -1.0
+    assert not band_ldl_factor(indefinite, b)
 
 
 @pytest.mark.parametrize("dtype", DTYPES)

@@ -16,14 +16,17 @@ def subtract_linear_term(matrix, coefficient, x, force, dforce_dx, with_jacobian
     outside ELEMENT_BAND diagonals; the loops skip those exact zeros (O(n), same bits)."""
     m = x.shape[0]
     for i in range(m):
+        # views from the band's first column: loops over indices >= 0 vectorise
+        lo, hi = max(0, i - ELEMENT_BAND), min(m, i + ELEMENT_BAND + 1)
+        row, x_part = matrix[i, lo:hi], x[lo:hi]
         acc = 0.0
-        for j in range(max(0, i - ELEMENT_BAND), min(m, i + ELEMENT_BAND + 1)):
-            acc += matrix[i, j] * x[j]
+        for j in range(hi - lo):
+            acc += row[j] * x_part[j]
         force[i] -= coefficient * acc
-    if with_jacobian:
-        for i in range(m):
-            for j in range(max(0, i - ELEMENT_BAND), min(m, i + ELEMENT_BAND + 1)):
-                dforce_dx[i, j] -= coefficient * matrix[i, j]
+        if with_jacobian:
+            jacobian_row = dforce_dx[i, lo:hi]
+            for j in range(hi - lo):
+                jacobian_row[j] -= coefficient * row[j]
 
 
 @njit(cache=True)
