@@ -409,7 +409,7 @@ def banded_accelerations(model, leg_force, leg_gradients):
     matrix is banded and one band LDL^T per leg, O(n), solves it (the Woodbury form costs
     O(n^2) for the dense (rho M)^-1 and O(n^3) for its C x C system at C = n - 1
     constraints). A pivot that is not positive (a non-finite state) gives NaN accelerations,
-    which the integrator reports as a failed step."""
+    which the integrator's Newton iteration treats as a failure (it then tries a smaller step)."""
     m = model.leg_unknowns
     f0 = model.first_dof
     free = model.free_unknowns
