@@ -111,6 +111,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         **v1,
         # every -v1 study again on -v2
         **{"v2" + name[2:]: (env_id[:-1] + "2", actions) for name, (env_id, actions) in v1.items()},
+        "v2_ppo_full_rate_sde": ("CiliaBotRate-v2", 9),
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
@@ -126,7 +127,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         n_envs = 16 if name.startswith(("v1_", "v2_")) else 2
         assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (n_envs, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
-        assert model.use_sde == (name == "ppo_full_rate_sde"), name
+        assert model.use_sde == name.endswith("_sde"), name
         assert np.allclose(model.policy.log_std.detach().numpy(), -2.0 if model.use_sde else -1.0)
         assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
         env.close()

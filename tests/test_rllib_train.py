@@ -23,11 +23,18 @@ def write_study(tmp_path, **changes) -> Path:
     return path
 
 
-def test_every_vector_env_study_maps_onto_rllib():
+def test_every_vector_env_study_maps_onto_rllib_except_gsde_which_is_refused_by_name():
+    """RLlib's PPO has no gSDE: a study that uses it trains with SB3 only, and the RLlib
+    path says so instead of training something else."""
     names = [name for name in study.STUDIES if name.startswith(("v1_", "v2_"))]
     assert names
     for name in names:
-        rllib_train._refuse_unmapped(train.load_hyperparams(AGENT_CONFIG, name))  # raises if not
+        hp = train.load_hyperparams(AGENT_CONFIG, name)
+        if hp.model_kwargs.get("use_sde"):
+            with pytest.raises(ValueError, match="sde_sample_freq, use_sde have no RLlib mapping"):
+                rllib_train._refuse_unmapped(hp)
+        else:
+            rllib_train._refuse_unmapped(hp)  # raises if not
 
 
 @pytest.mark.parametrize("changes, message", [({"vf_coef": 0.25}, "vf_coef"),
