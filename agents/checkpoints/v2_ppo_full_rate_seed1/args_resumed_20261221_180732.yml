@@ -1,0 +1,10 @@
+config: configs/agents/ppo.yml
+study: v2_ppo_full_rate
+seed: 1
+timesteps: 1500000
+out: runs/agents/v2_ppo_full_rate_seed1
+resume: runs/agents/v2_ppo_full_rate_seed1/checkpoints/ppo_1000000_steps.zip
+n_envs: 16
+eval_freq: 50000
+eval_episodes: 3
+checkpoint_freq: 50000
