@@ -14,6 +14,7 @@ import numpy as np
 
 from .config import ConfigError, SceneConfig, load_config
 from .fem import ELEMENT_BAND, HermiteMesh, build_mesh, hermite_shape
+from .linalg import band_ldl_factor
 from .physics.inextensibility import constraint_supports, local_stretch
 from .system import BODY_CLAMPED, BODY_FREE, BODY_NONE, Inputs, Model, rhs, state_sizes, unpack_state
 
@@ -205,16 +206,43 @@ def max_local_stretch(mesh: HermiteMesh, q_legs: np.ndarray) -> float:
 def leg_band(constraint_support: np.ndarray, interior_unknowns: int) -> int:
     """Diagonals of the legs' interior Newton blocks for the structured solver, or -1 for
     dense blocks. Every term of a leg block is element-local (ELEMENT_BAND) except the
-    penalty's lambda g g^T: with the local penalty each g lives on one element, so the block
-    is banded, and so is the mass matrix, which system.leg_accelerations then factors in
-    band storage too; the global penalty's g over the whole leg fills both. Banded storage
-    is used where its LU, ~mi b (2 b + 1) operations, beats the dense mi^3 / 3 (mi >= 18
-    interior unknowns, i.e. n >= 6 nodes): the thesis' n = 5 legs keep the dense LU."""
+    penalty's lambda g (.)^T terms: with the local penalty each g lives on one element, so
+    the block is banded, and so is the mass matrix, which system.leg_accelerations then
+    factors in band storage too. The global penalty's one g over the whole leg would fill
+    both; its terms are kept apart as one rank-one term per leg (:func:`has_rank_one_penalty`).
+    Banded storage is used where its LU, ~mi b (2 b + 1) operations, beats the dense
+    mi^3 / 3 (mi >= 18 interior unknowns, i.e. n >= 6 nodes): the thesis' n = 5 legs keep
+    the dense LU."""
     b = ELEMENT_BAND
-    widest = int(np.max(constraint_support[:, 1] - constraint_support[:, 0]))
-    if widest > b + 1 or interior_unknowns * b * (2 * b + 1) >= interior_unknowns ** 3 / 3:
+    if not (local_constraints(constraint_support) or len(constraint_support) == 1):
+        return -1
+    if interior_unknowns * b * (2 * b + 1) >= interior_unknowns ** 3 / 3:
         return -1
     return b
+
+
+def local_constraints(constraint_support: np.ndarray) -> bool:
+    """Every constraint's gradient lies within one element's unknowns (the local penalty)."""
+    return int(np.max(constraint_support[:, 1] - constraint_support[:, 0])) <= ELEMENT_BAND + 1
+
+
+def has_rank_one_penalty(constraint_support: np.ndarray, band: int) -> bool:
+    """Banded legs whose one constraint spans the leg (the global penalty): system.Model's
+    ``rank_one_penalty``."""
+    return band >= 0 and not local_constraints(constraint_support)
+
+
+def mass_band_ldl(mass: np.ndarray, band: int) -> np.ndarray:
+    """The band LDL^T (linalg.band_ldl_factor's storage) of a symmetric positive definite
+    matrix that is zero outside ``band`` sub- and super-diagonals."""
+    n = mass.shape[0]
+    lower = np.zeros((n, band + 1))
+    for i in range(n):
+        for j in range(max(0, i - band), i + 1):
+            lower[i, band + j - i] = mass[i, j]
+    if not band_ldl_factor(lower, band):
+        raise ValueError("the leg mass matrix is not positive definite")
+    return lower
 
 
 def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scene:
@@ -257,8 +285,13 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
     first_dof = 4 if clamped else 0
     free = mesh.dofs - first_dof
     # base position and slope on the interface: see cilia_gym.linalg
-    interface = np.array([0, 1, 2, 3] if not clamped else [], dtype=np.int64)
-    interior = np.array([d for d in range(free) if d not in set(interface.tolist())], dtype=np.int64)
+    base_interface = [0, 1, 2, 3] if not clamped else []
+    interior = np.array([d for d in range(free) if d not in set(base_interface)], dtype=np.int64)
+    band = leg_band(constraint_support, len(interior))
+    rank_one = has_rank_one_penalty(constraint_support, band)
+    # the rank-one penalty's bordering unknown mu after the leg's own (system.leg_newton_blocks)
+    interface = np.array(base_interface + ([free] if rank_one else []), dtype=np.int64)
+    free_mass = leg.density * mesh.mass[first_dof:, first_dof:]
     angle = np.radians(leg.clamp_angle)
     tip_direction = np.array([np.sin(angle), -np.cos(angle)])  # perpendicular to the clamped leg
     terrain_on = config.terrain.enabled
@@ -272,7 +305,8 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         ddphi=mesh.ddphi,
         leg_mass=mesh.mass,
         # column-major: see system.leg_accelerations
-        free_mass_inverse=np.asfortranarray(np.linalg.inv(leg.density * mesh.mass[first_dof:, first_dof:])),
+        free_mass_inverse=np.asfortranarray(np.linalg.inv(free_mass)),
+        free_mass_ldl=mass_band_ldl(free_mass, band) if rank_one else np.zeros((0, 0)),
         bending=mesh.bending,
         gravity_load=mesh.gravity_load,
         slope_element=slope_element,
@@ -316,7 +350,8 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         contact_point_offsets=contact_offsets,
         interface=interface,
         interior=interior,
-        leg_band=leg_band(constraint_support, len(interior)),
+        leg_band=band,
+        rank_one_penalty=rank_one,
         leg_unknowns=mesh.dofs,
         free_unknowns=free,
         body_unknowns=3 if body_mode == BODY_FREE else 0,

@@ -55,6 +55,7 @@ class Model(NamedTuple):
     ddphi: np.ndarray
     leg_mass: np.ndarray
     free_mass_inverse: np.ndarray  # (mf, mf) inverse of rho * leg_mass on the free unknowns
+    free_mass_ldl: np.ndarray  # (mf, leg_band + 1) band LDL^T of rho * leg_mass with rank_one_penalty, else (0, 0)
     bending: np.ndarray
     gravity_load: np.ndarray
     slope_element: np.ndarray
@@ -102,6 +103,10 @@ class Model(NamedTuple):
     interface: np.ndarray  # leg-local indices of the interface unknowns (X(0), Y(0)) or empty
     interior: np.ndarray  # leg-local indices of the other free unknowns
     leg_band: int  # sub- and super-diagonals of the legs' interior Newton blocks, -1 = dense (scene.leg_band)
+    # banded legs with one constraint over the whole leg (the global penalty): its lambda g (.)^T
+    # terms are kept apart as a rank-one term, bordered by one extra interface unknown per
+    # leg (interface[-1] = free_unknowns; see penalty_rank_one and leg_newton_blocks)
+    rank_one_penalty: bool
     # sizes derived from the fields above (scene.build_scene). The kernels read them as
     # fields: every call of a function that takes the model increments and decrements the
     # reference count of each of its arrays, which costs more than a small helper's work.
@@ -166,6 +171,8 @@ class Evaluation(NamedTuple):
     every leg term except the base actuation (:func:`base_actuation_jacobian`).
     ``interface_dq`` holds the derivatives of every spring term (including those on a
     leg's own base unknowns) and of the body's terms; ``body_dv`` the body's damping.
+    With ``model.rank_one_penalty`` the leg matrices leave out the penalty's rank-one
+    terms, and ``leg_gradient_rates`` holds H v of each leg's constraint (else (N, 0)).
     """
 
     leg_force: np.ndarray  # (N, m)
@@ -173,6 +180,7 @@ class Evaluation(NamedTuple):
     leg_mass: np.ndarray  # (N, m, m)
     leg_dq: np.ndarray
     leg_dv: np.ndarray
+    leg_gradient_rates: np.ndarray  # (N, m) or (N, 0)
     body_force: np.ndarray  # (3,)
     body_dv: np.ndarray  # (3, 3)
     interface_dq: BorderedBand  # over the interface unknowns, see interface_size
@@ -214,6 +222,8 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):  # noqa: C901 (one 
     leg_mass = np.empty((legs, jm, jm))
     leg_dq = np.zeros((legs, jm, jm))
     leg_dv = np.zeros((legs, jm, jm))
+    rank_one = with_jacobian and model.rank_one_penalty
+    leg_gradient_rates = np.empty((legs, m if rank_one else 0))
     body = 3 if model.body_mode == BODY_FREE else 0
     body_force = np.zeros(3)
     body_dv = np.zeros((3, 3))
@@ -254,7 +264,7 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):  # noqa: C901 (one 
         add_inextensibility_penalty(
             q, v, model.x_dofs, model.y_dofs, model.qp_weight, model.dphi, model.slope_element,
             model.constraint_elements, model.constraint_support, model.penalty_lambda, model.penalty_eta,
-            model.penalty_mu, force, leg_gradients[k], mass, dq, dv, with_jacobian,
+            model.penalty_mu, force, leg_gradients[k], mass, dq, dv, with_jacobian, rank_one, leg_gradient_rates[k],
         )
         if model.has_tip_load:
             add_tip_load(model.tip_force[0], model.tip_force[1], tip, force)
@@ -303,8 +313,8 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):  # noqa: C901 (one 
                 if touching:
                     add_point_force_on_body(body_q, ox, oy, fx, fy, d_pos, body_force, interface_dq.corner, with_jacobian)
 
-    return Evaluation(leg_force, leg_gradients, leg_mass, leg_dq, leg_dv, body_force, body_dv, interface_dq,
-                      tip_contact, body_contact)
+    return Evaluation(leg_force, leg_gradients, leg_mass, leg_dq, leg_dv, leg_gradient_rates, body_force, body_dv,
+                      interface_dq, tip_contact, body_contact)
 
 
 @njit(cache=True, inline="always")
@@ -396,10 +406,43 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
 @njit(cache=True)
 def leg_accelerations(model, leg_force, leg_gradients):
     """Solve (rho M + lambda G G^T) a = F on each leg's free unknowns (see
-    :func:`woodbury_accelerations` and :func:`banded_accelerations`)."""
+    :func:`woodbury_accelerations`, :func:`banded_accelerations` and
+    :func:`rank_one_accelerations`)."""
+    if model.rank_one_penalty:
+        return rank_one_accelerations(model, leg_force, leg_gradients)
     if model.leg_band >= 0:
         return banded_accelerations(model, leg_force, leg_gradients)
     return woodbury_accelerations(model, leg_force, leg_gradients)
+
+
+@njit(cache=True)
+def rank_one_accelerations(model, leg_force, leg_gradients):
+    """Banded legs with one constraint over the whole leg (``model.rank_one_penalty``):
+    (rho M + lambda g g^T) a = F by Sherman-Morrison on the constant band LDL^T of rho M
+    (``model.free_mass_ldl``), a = u - z lambda (g.u) / (1 + lambda g.z) with u = (rho M)^-1 F,
+    z = (rho M)^-1 g: the same formula as :func:`woodbury_accelerations` at C = 1, in O(n)."""
+    m = model.leg_unknowns
+    f0 = model.first_dof
+    free = model.free_unknowns
+    band = model.leg_band
+    acceleration = np.zeros((model.legs, m))
+    z = np.empty(free)
+    for k in range(model.legs):
+        g = leg_gradients[k, 0, f0:]
+        u = acceleration[k, f0:]
+        u[:] = leg_force[k, f0:]
+        band_ldl_solve(model.free_mass_ldl, band, u)
+        z[:] = g
+        band_ldl_solve(model.free_mass_ldl, band, z)
+        gu = 0.0
+        gz = 0.0
+        for i in range(free):
+            gu += g[i] * u[i]
+            gz += g[i] * z[i]
+        beta = model.penalty_lambda * gu / (1.0 + model.penalty_lambda * gz)
+        for i in range(free):
+            u[i] -= beta * z[i]
+    return acceleration
 
 
 @njit(cache=True)
@@ -548,6 +591,18 @@ class BaseActuationJacobian(NamedTuple):
     reaction_dv: np.ndarray  # (N, 2) dF_theta / d slope rates
 
 
+class PenaltyRankOne(NamedTuple):
+    """The global penalty's Jacobian terms lambda g (.)^T on banded legs
+    (``model.rank_one_penalty``; Eq. 3.42, see physics/inextensibility.py): the leg blocks of
+    :class:`NewtonBlocks` are M_band + g mass^T, D_band + g dv^T, K_band + g stiffness^T.
+    Each (N, mf) on the free unknowns, or (N, 0) without the rank-one mode."""
+
+    left: np.ndarray  # g
+    mass: np.ndarray  # lambda g
+    dv: np.ndarray  # -lambda (2 H v + 2 eta mu g)
+    stiffness: np.ndarray  # -lambda (2 eta mu H v + eta^2 g + H a)
+
+
 class NewtonBlocks(NamedTuple):
     """The Jacobian of the explicit ODE in the form the structured solver uses.
 
@@ -564,6 +619,7 @@ class NewtonBlocks(NamedTuple):
     body_dv: np.ndarray  # (b, b), b = body unknowns
     interface_stiffness: BorderedBand
     base: BaseActuationJacobian
+    penalty: PenaltyRankOne
 
 
 @njit(cache=True)
@@ -573,10 +629,12 @@ def newton_blocks(model, inputs, y, contact_mode):
     evaluation = evaluate(model, inputs, y, True, contact_mode)
     leg_dq = evaluation.leg_dq
     acceleration = leg_accelerations(model, evaluation.leg_force, evaluation.leg_gradients)
+    hessian_accelerations = np.empty_like(evaluation.leg_gradient_rates)
     for k in range(model.legs):
         subtract_mass_derivative(
             acceleration[k], evaluation.leg_gradients[k], model.x_dofs, model.y_dofs, model.qp_weight, model.dphi,
             model.slope_element, model.constraint_elements, model.constraint_support, model.penalty_lambda, leg_dq[k],
+            model.rank_one_penalty, hessian_accelerations[k],
         )
     border = model.body_unknowns
     return NewtonBlocks(
@@ -586,7 +644,30 @@ def newton_blocks(model, inputs, y, contact_mode):
         np.ascontiguousarray(evaluation.body_dv[:border, :border]),
         evaluation.interface_dq,
         base_actuation_jacobian(model, inputs, y),
+        penalty_rank_one(model, evaluation.leg_gradients, evaluation.leg_gradient_rates, hessian_accelerations),
     )
+
+
+@njit(cache=True)
+def penalty_rank_one(model, leg_gradients, gradient_rates, hessian_accelerations):
+    """:class:`PenaltyRankOne` from the constraint's g, H v and H a of each leg (the terms
+    physics/inextensibility.py leaves out with ``rank_one_apart``)."""
+    legs, f0 = model.legs, model.first_dof
+    width = model.free_unknowns if model.rank_one_penalty else 0
+    left = np.empty((legs, width))
+    mass = np.empty((legs, width))
+    dv = np.empty((legs, width))
+    stiffness = np.empty((legs, width))
+    lam, eta, mu = model.penalty_lambda, model.penalty_eta, model.penalty_mu
+    for k in range(legs):
+        for i in range(width):
+            g = leg_gradients[k, 0, f0 + i]
+            hv = gradient_rates[k, f0 + i]
+            left[k, i] = g
+            mass[k, i] = lam * g
+            dv[k, i] = -lam * (2.0 * hv + 2.0 * eta * mu * g)
+            stiffness[k, i] = -lam * (2.0 * eta * mu * hv + eta * eta * g + hessian_accelerations[k, f0 + i])
+    return PenaltyRankOne(left, mass, dv, stiffness)
 
 
 @njit(cache=True)
@@ -653,11 +734,18 @@ class NewtonFactor(NamedTuple):
 
 
 @njit(cache=True)
-def leg_newton_blocks(blocks, c, band):
+def leg_newton_blocks(blocks, c, band, rank_one, penalty_lambda):
     """c^2 M - c D - K of every leg, in one pass (no temporaries); with ``band`` >= 0 (the
-    model's leg_band: M, D, K are zero outside it) only the band is formed."""
+    model's leg_band: M, D, K are zero outside it) only the band is formed.
+
+    With ``rank_one`` (``model.rank_one_penalty``) the blocks are E_band + g w^T with
+    w = c^2 mass - c dv - stiffness (:class:`PenaltyRankOne`), and each is returned bordered
+    by one unknown mu = w.x / lambda, [[E_band, lambda g], [w^T / lambda, -1]] (size mf + 1):
+    eliminating the banded interior then leaves a Schur complement without the rank-one
+    term's large entries, where folding g w^T into the block would make it cancel them."""
     legs, m, _ = blocks.leg_mass.shape
-    e_legs = np.full((legs, m, m), 0.0 * c)  # real or complex like c
+    size = m + 1 if rank_one else m
+    e_legs = np.full((legs, size, size), 0.0 * c)  # real or complex like c
     c2 = c * c
     reach = m if band < 0 else band
     for k in range(legs):
@@ -668,6 +756,13 @@ def leg_newton_blocks(blocks, c, band):
             dv_row, stiffness_row = blocks.leg_dv[k, i, lo:hi], blocks.leg_stiffness[k, i, lo:hi]
             for j in range(hi - lo):
                 e_row[j] = c2 * mass_row[j] - c * dv_row[j] - stiffness_row[j]
+        if rank_one:
+            terms = blocks.penalty
+            scale = 1.0 / penalty_lambda
+            for i in range(m):
+                e_legs[k, i, m] = penalty_lambda * terms.left[k, i]
+                e_legs[k, m, i] = scale * (c2 * terms.mass[k, i] - c * terms.dv[k, i] - terms.stiffness[k, i])
+            e_legs[k, m, m] = -1.0
     return e_legs
 
 
@@ -676,7 +771,7 @@ def newton_factor(model, blocks, c):
     """Factor E(c) = c^2 M - c D - K, the Newton matrix (c I - J) of the first-order
     system reduced to the positions (multiplied by M): each leg's interior by its own LU,
     then the banded-plus-border interface system (:mod:`cilia_gym.linalg`)."""
-    e_legs = leg_newton_blocks(blocks, c, model.leg_band)
+    e_legs = leg_newton_blocks(blocks, c, model.leg_band, model.rank_one_penalty, model.penalty_lambda)
     legs = eliminate_interiors(e_legs, model.interface, model.interior, model.leg_band)
     stiffness = blocks.interface_stiffness
     interface = BorderedBand(-(0.0 * c + stiffness.band), -(0.0 * c + stiffness.cols), -(0.0 * c + stiffness.rows),
@@ -727,6 +822,17 @@ def refresh_factor(model, inputs, factor, c, y):
 
 
 @njit(cache=True)
+def add_penalty_rank_one_rhs(terms, k, c, b_q, b_v, rhs_leg):
+    """rhs_leg += g (mass.(b_v + c b_q) - dv.b_q): leg k's share of the rank-one penalty
+    (:class:`PenaltyRankOne`) in M (b_v + c b_q) - D b_q."""
+    acc = 0.0 * c
+    for j in range(b_q.shape[0]):
+        acc += terms.mass[k, j] * (b_v[j] + c * b_q[j]) - terms.dv[k, j] * b_q[j]
+    for i in range(b_q.shape[0]):
+        rhs_leg[i] += terms.left[k, i] * acc
+
+
+@njit(cache=True)
 def newton_solve(model, blocks, factor, c, b):
     """Solve (c I - J) x = b for the first-order system, b = [b_q, b_v] (state layout).
 
@@ -736,7 +842,7 @@ def newton_solve(model, blocks, factor, c, b):
     legs = model.legs
     p, n_band, _ = interface_size(model)
     dtype = factor.e_legs.dtype
-    rhs_legs = np.zeros((legs, free), dtype=dtype)
+    rhs_legs = np.zeros((legs, factor.e_legs.shape[1]), dtype=dtype)  # + mu with the rank-one penalty
     rhs_interface = np.zeros(n_band + body, dtype=dtype)
     reach = free if model.leg_band < 0 else model.leg_band  # M and D are zero outside the legs' band
     for k in range(legs):
@@ -750,6 +856,8 @@ def newton_solve(model, blocks, factor, c, b):
             rhs_part, mass_col, dv_col = rhs_legs[k, lo:hi], blocks.leg_mass[k, lo:hi, j], blocks.leg_dv[k, lo:hi, j]
             for i in range(hi - lo):
                 rhs_part[i] += mass_col[i] * velocity_part - dv_col[i] * position_part
+        if model.rank_one_penalty:
+            add_penalty_rank_one_rhs(blocks.penalty, k, c, b[o:o + free], b[nq + o:nq + o + free], rhs_legs[k])
         if model.has_rate_control:
             for a in range(2):
                 for d in range(2):
@@ -801,6 +909,10 @@ def dense_jacobian(model, inputs, y):  # noqa: C901 (assembles every block of Ne
         o = k * free
         d_q[o:o + free, o:o + free] = blocks.leg_stiffness[k]
         d_v[o:o + free, o:o + free] = blocks.leg_dv[k]
+        if model.rank_one_penalty:
+            terms = blocks.penalty
+            d_q[o:o + free, o:o + free] += np.outer(terms.left[k], terms.stiffness[k])
+            d_v[o:o + free, o:o + free] += np.outer(terms.left[k], terms.dv[k])
         for a in range(2):
             for b in range(2):
                 if model.first_dof == 0:
@@ -810,14 +922,15 @@ def dense_jacobian(model, inputs, y):  # noqa: C901 (assembles every block of Ne
             for b in range(2):
                 d_q[legs * free + 2, o + BASE_SLOPES[b]] += blocks.base.reaction_dq[k, b]
                 d_v[legs * free + 2, o + BASE_SLOPES[b]] += blocks.base.reaction_dv[k, b]
-        for j in range(p):
-            index[k * p + j] = o + model.interface[j]
+        for j in range(p):  # -1: the rank-one penalty's mu, not a state unknown
+            index[k * p + j] = o + model.interface[j] if model.interface[j] < free else -1
     for a in range(body):
         index[n_band + a] = legs * free + a
     interface_stiffness = bordered_to_dense(blocks.interface_stiffness)
     for i in range(index.shape[0]):
         for j in range(index.shape[0]):
-            d_q[index[i], index[j]] += interface_stiffness[i, j]
+            if index[i] >= 0 and index[j] >= 0:
+                d_q[index[i], index[j]] += interface_stiffness[i, j]
     for a in range(body):
         for b in range(body):
             d_v[index[n_band + a], index[n_band + b]] += blocks.body_dv[a, b]

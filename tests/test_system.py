@@ -110,6 +110,65 @@ def test_local_penalty_legs_with_more_nodes_are_solved_in_band_storage():
         np.testing.assert_allclose(banded, dense, rtol=1e-9, atol=1e-12 * np.abs(dense).max())
 
 
+@pytest.fixture(scope="module")
+def long_legs():
+    """The thesis robot (one global penalty constraint per leg) with n = 9 nodes: banded
+    legs with the penalty's lambda g (.)^T terms kept apart as a rank-one term
+    (Model.rank_one_penalty), and the same model on the dense path (dense leg LUs with the
+    term folded in, Woodbury accelerations)."""
+    scene = build_scene("thesis", ["leg.nodes=9"])
+    model = scene.model
+    assert model.leg_band == 7 and model.rank_one_penalty
+    assert model.interface[-1] == model.free_unknowns  # the bordering unknown
+    dense = model._replace(leg_band=-1, rank_one_penalty=False, interface=model.interface[:-1],
+                           free_mass_ldl=np.zeros((0, 0)))
+    y = RadauSolver(dense, scene.inputs, 0.0, scene.y0, rtol=1e-3, atol=1e-6).advance(0.3, [0.3])[0]
+    return scene, dense, y
+
+
+def test_rank_one_penalty_accelerations_solve_the_full_mass_matrix(long_legs):
+    scene, dense, y = long_legs
+    model = scene.model
+    mode = contact_flags(model, y)
+    evaluation = evaluate(dense, scene.inputs, y, True, mode)  # the dense path's leg_mass holds lambda g g^T
+    acceleration = leg_accelerations(model, evaluation.leg_force, evaluation.leg_gradients)
+    f0 = model.first_dof
+    for k in range(model.legs):
+        matrix, force, a = evaluation.leg_mass[k][f0:, f0:], evaluation.leg_force[k][f0:], acceleration[k][f0:]
+        assert np.linalg.cond(matrix) > 1e6  # see test_local_penalty_accelerations_solve_the_full_mass_matrix
+        residual = np.linalg.norm(matrix @ a - force) / (np.linalg.norm(matrix, 2) * np.linalg.norm(a))
+        assert residual < 1e-10
+
+
+def test_rank_one_penalty_jacobian_equals_the_dense_path(long_legs):
+    scene, dense, y = long_legs
+    banded = dense_jacobian(scene.model, scene.inputs, y)
+    reference = dense_jacobian(dense, scene.inputs, y)
+    scale = np.abs(reference).max(axis=1, keepdims=True) + 1e-6
+    assert np.max(np.abs(banded - reference) / scale) < 1e-8
+
+
+def test_rank_one_penalty_newton_solve_equals_the_dense_path(long_legs):
+    """The leg blocks without the rank-one term are banded, and the bordered solve
+    (system.leg_newton_blocks) equals the dense LU's solution of the same system."""
+    scene, dense, y = long_legs
+    model = scene.model
+    mode = contact_flags(model, y)
+    blocks = newton_blocks(model, scene.inputs, y, mode)
+    i, j = np.meshgrid(model.interior, model.interior, indexing="ij")
+    outside = np.abs(i - j) > model.leg_band
+    for matrix in (blocks.leg_mass, blocks.leg_dv, blocks.leg_stiffness):
+        assert np.all(matrix[:, i, j][:, outside] == 0.0)
+    assert np.count_nonzero(blocks.penalty.left) > 0.5 * blocks.penalty.left.size  # g spans the leg
+    dense_blocks = newton_blocks(dense, scene.inputs, y, mode)
+    rhs = np.random.default_rng(3).standard_normal(y.shape[0])
+    for c in (3.6378 / 0.003, (2.681 + 3.0504j) / 0.003):  # the real and complex Radau IIA shifts
+        b = rhs + 0.0 * c
+        banded = newton_solve(model, blocks, newton_factor(model, blocks, c), c, b)
+        reference = newton_solve(dense, dense_blocks, newton_factor(dense, dense_blocks, c), c, b)
+        np.testing.assert_allclose(banded, reference, rtol=1e-6, atol=1e-7 * np.abs(reference).max())
+
+
 @pytest.mark.slow
 def test_symmetric_robot_stays_symmetric():
     scene = build_scene(

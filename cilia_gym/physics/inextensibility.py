@@ -109,14 +109,21 @@ def add_inextensibility_penalty(
     dforce_dq,
     dforce_dv,
     with_jacobian,
+    rank_one_apart,
+    gradient_rate,
 ):
     """Eq. 3.42 for every constraint; ``constraint_elements`` holds the element bounds
     (c + 1 entries for c constraints) and ``constraint_support`` their unknowns
     (:func:`constraint_supports`). The gradients g_c go to ``gradients`` (C, m): the
     mass matrix is rho M + lambda sum_c g_c g_c^T, which the caller inverts by Woodbury;
-    with the Jacobian the rank-C term is also added to ``mass``."""
+    with the Jacobian the rank-C term is also added to ``mass``.
+
+    With ``rank_one_apart`` (one constraint over a banded leg: the global penalty,
+    scene.leg_band) the Jacobian's terms of the form lambda g (.)^T are left out of
+    ``mass``, ``dforce_dq`` and ``dforce_dv``, and ``gradient_rate`` (m,) receives H v, from
+    which system.penalty_rank_one forms them as one rank-one term; the rest is banded."""
     m = q.shape[0]
-    hv = np.empty(m)
+    hv = gradient_rate if rank_one_apart else np.empty(m)
     for c in range(constraint_elements.shape[0] - 1):
         e0 = constraint_elements[c]
         e1 = constraint_elements[c + 1]
@@ -137,29 +144,31 @@ def add_inextensibility_penalty(
             # wraparound check, so the loop vectorises
             g_support = g[first:end]
             hv_support = hv[first:end]
-            for i in range(first, end):
-                scaled = penalty_lambda * g[i]
-                mass_row = mass[i, first:end]
-                dq_row = dforce_dq[i, first:end]
-                dv_row = dforce_dv[i, first:end]
-                for j in range(end - first):
-                    mass_row[j] += scaled * g_support[j]
-                    dq_row[j] -= scaled * (2.0 * eta * mu * hv_support[j] + eta * eta * g_support[j])
-                    dv_row[j] -= scaled * (2.0 * hv_support[j] + 2.0 * eta * mu * g_support[j])
+            if not rank_one_apart:
+                for i in range(first, end):
+                    scaled = penalty_lambda * g[i]
+                    mass_row = mass[i, first:end]
+                    dq_row = dforce_dq[i, first:end]
+                    dv_row = dforce_dv[i, first:end]
+                    for j in range(end - first):
+                        mass_row[j] += scaled * g_support[j]
+                        dq_row[j] -= scaled * (2.0 * eta * mu * hv_support[j] + eta * eta * g_support[j])
+                        dv_row[j] -= scaled * (2.0 * hv_support[j] + 2.0 * eta * mu * g_support[j])
             add_hessian(-penalty_lambda * strength, x_dofs, y_dofs, slope_element, e0, e1, dforce_dq)
 
 
 @njit(cache=True)
 def subtract_mass_derivative(
     acceleration, gradients, x_dofs, y_dofs, qp_weight, dphi, slope_element, constraint_elements, constraint_support,
-    penalty_lambda, dforce_dq,
+    penalty_lambda, dforce_dq, rank_one_apart, hessian_acceleration,
 ):
     """The mass matrix depends on q through lambda g g^T, so the Jacobian of the explicit
     form a = M(q)^-1 F needs dF/dq - d(M a)/dq, with
     d(lambda g (g.a))/dq = lambda [(g.a) H + g (H a)^T]. ``gradients`` (C, m) are the g_c
-    at q that :func:`add_inextensibility_penalty` filled."""
+    at q that :func:`add_inextensibility_penalty` filled. With ``rank_one_apart`` (see
+    there) the term lambda g (H a)^T is left out and ``hessian_acceleration`` (m,) receives H a."""
     m = acceleration.shape[0]
-    ha = np.empty(m)
+    ha = hessian_acceleration if rank_one_apart else np.empty(m)
     for c in range(constraint_elements.shape[0] - 1):
         e0 = constraint_elements[c]
         e1 = constraint_elements[c + 1]
@@ -170,11 +179,12 @@ def subtract_mass_derivative(
             ga += g[i] * acceleration[i]
         hessian_times(acceleration, x_dofs, y_dofs, qp_weight, dphi, e0, e1, ha)
         ha_support = ha[first:end]  # views from 0: see add_inextensibility_penalty
-        for i in range(first, end):
-            scaled = penalty_lambda * g[i]
-            dq_row = dforce_dq[i, first:end]
-            for j in range(end - first):
-                dq_row[j] -= scaled * ha_support[j]
+        if not rank_one_apart:
+            for i in range(first, end):
+                scaled = penalty_lambda * g[i]
+                dq_row = dforce_dq[i, first:end]
+                for j in range(end - first):
+                    dq_row[j] -= scaled * ha_support[j]
         add_hessian(-penalty_lambda * ga, x_dofs, y_dofs, slope_element, e0, e1, dforce_dq)
 
 
