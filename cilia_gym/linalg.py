@@ -9,6 +9,9 @@ interface couples only neighbouring bases (the alpha springs) and every base to 
 dense border of the body's 3 unknowns. It is stored and factored as such
 (:class:`BorderedBand`, :func:`bordered_factor`): cost O(N) in the number of legs.
 
+Legs with the global penalty in band storage put one more unknown per leg on the interface,
+the bordering unknown of the penalty's rank-one term (system.leg_newton_blocks).
+
 Keeping the base slopes on the interface means that a term acting only on them (the
 P-law's Jacobian, whose stiff direction turns with the leg) changes only the interface
 system, which is cheap to refactor inside the Newton iteration.

@@ -26,6 +26,14 @@ def finite_difference_jacobian(model, inputs, y: np.ndarray, step: float = 1e-6)
     return np.array(columns).T
 
 
+def dense_leg_model(model):
+    """The same model on the dense leg path (dense leg LUs, the penalty's terms folded into
+    the leg blocks, Woodbury accelerations): the reference for the banded paths of
+    Model.leg_band and Model.rank_one_penalty."""
+    interface = model.interface[:-1] if model.rank_one_penalty else model.interface
+    return model._replace(leg_band=-1, rank_one_penalty=False, interface=interface, free_mass_ldl=np.zeros((0, 0)))
+
+
 # --- textbook ODEs for the integrator's tests (cilia_gym.radau is generic over the system) --
 
 DAMPED_OSCILLATOR, VAN_DER_POL, ROBERTSON = 0, 1, 2

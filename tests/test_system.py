@@ -9,7 +9,7 @@ from cilia_gym.solver import RadauSolver
 from cilia_gym.system import (
     contact_flags, contact_gaps, dense_jacobian, evaluate, leg_accelerations, newton_blocks, newton_factor, newton_solve,
 )
-from cilia_gym.testing import finite_difference_jacobian
+from cilia_gym.testing import dense_leg_model, finite_difference_jacobian
 
 
 def robot_states(thesis):
@@ -102,7 +102,7 @@ def test_local_penalty_legs_with_more_nodes_are_solved_in_band_storage():
         assert np.all(matrix[:, i, j][:, outside] == 0.0)
         assert np.count_nonzero(matrix[:, i, j][:, ~outside]) > 0
     rhs = np.random.default_rng(3).standard_normal(y.shape[0])
-    dense_model = model._replace(leg_band=-1)
+    dense_model = dense_leg_model(model)
     for c in (3.6378 / 0.003, (2.681 + 3.0504j) / 0.003):  # the real and complex Radau IIA shifts
         b = rhs + 0.0 * c  # real or complex like c
         banded = newton_solve(model, blocks, newton_factor(model, blocks, c), c, b)
@@ -120,8 +120,7 @@ def long_legs():
     model = scene.model
     assert model.leg_band == 7 and model.rank_one_penalty
     assert model.interface[-1] == model.free_unknowns  # the bordering unknown
-    dense = model._replace(leg_band=-1, rank_one_penalty=False, interface=model.interface[:-1],
-                           free_mass_ldl=np.zeros((0, 0)))
+    dense = dense_leg_model(model)
     y = RadauSolver(dense, scene.inputs, 0.0, scene.y0, rtol=1e-3, atol=1e-6).advance(0.3, [0.3])[0]
     return scene, dense, y
 
