@@ -4,7 +4,7 @@
     python -m agents.study --collect runs/agents/ppo_full_rate_seed1 ...   # copy a run into agents/models/
     python -m agents.study --springs    # thesis controller on k legs against basal spring stiffness
     python -m agents.study --placements # thesis controller on k = 1, 2, 3 legs at different places
-    python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0   # a run's curves, also unfinished
+    python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0 [...]   # runs' curves, also unfinished
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -357,23 +357,31 @@ def placement_study(episodes: int, seed: int) -> str:
     return text
 
 
-def curve_study(run_dir: Path, episodes: int, seed: int) -> str:
-    """The learning curves of one ``agents.train`` run directory ``<study>_seed<S>``, finished
-    or not, with the thesis controller's return on the study's env where it has one:
-    ``agents/results/<run>_learning.png``. ValueError for a directory that is no such run."""
-    study = re.sub(r"_seed\d+$", "", run_dir.name)
-    if study not in STUDIES:
-        raise ValueError(f"{run_dir.name} is not <study>_seed<S> for a study of {CONFIG}")
-    curves = load_curves([run_dir])
-    if not curves:
-        raise ValueError(f"no evaluations in {run_dir}")
+def curve_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
+    """The learning curves of ``agents.train`` run directories ``<study>_seed<S>`` of one
+    study, finished or not, with the thesis controller's return on the study's env where it
+    has one: ``agents/results/<run>_learning.png`` for one run, ``<study>_runs_learning.png``
+    (with the mean over the runs) for several. ValueError for a directory that is no such
+    run, or runs of different studies."""
+    studies = {re.sub(r"_seed\d+$", "", run_dir.name) for run_dir in run_dirs}
+    for run_dir in run_dirs:
+        if re.sub(r"_seed\d+$", "", run_dir.name) not in STUDIES:
+            raise ValueError(f"{run_dir.name} is not <study>_seed<S> for a study of {CONFIG}")
+    if len(studies) > 1:
+        raise ValueError(f"expected runs of one study, got {sorted(studies)}")
+    study = studies.pop()
+    curves = load_curves(run_dirs)
+    if len(curves) < len(run_dirs):
+        found = {curve.name for curve in curves}
+        raise ValueError(f"no evaluations in {', '.join(str(d) for d in run_dirs if d.name not in found)}")
     definition = STUDIES[study]
     thesis_return = None
     if (definition.env_id, definition.env_kwargs) in definition.thesis_envs:
         _, summary = evaluate_policy_metrics(definition.env_id, definition.env_kwargs, "thesis", episodes, seed)
         thesis_return = summary["episode_return"]["mean"]
     RESULTS.mkdir(parents=True, exist_ok=True)
-    figure = learning_curves(study, curves, RESULTS / f"{run_dir.name}_learning.png", thesis_return)
+    name = run_dirs[0].name if len(run_dirs) == 1 else f"{study}_runs"
+    figure = learning_curves(study, curves, RESULTS / f"{name}_learning.png", thesis_return)
     return f"{figure}\n{mean_curve_text(curves)}"
 
 
@@ -386,8 +394,8 @@ def main(argv: list[str] | None = None) -> None:
                         help="copy these agents.train output directories into agents/models/ and stop")
     parser.add_argument("--springs", action="store_true", help="run the spring-stiffness study and stop")
     parser.add_argument("--placements", action="store_true", help="run the leg-placement study and stop")
-    parser.add_argument("--curve", type=Path, metavar="RUN_DIR",
-                        help="draw the learning curves of one agents.train run (finished or not) and stop")
+    parser.add_argument("--curve", nargs="+", type=Path, metavar="RUN_DIR",
+                        help="draw the learning curves of agents.train runs of one study (finished or not) and stop")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes: expected >= 1, got {args.episodes}")

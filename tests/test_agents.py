@@ -450,6 +450,8 @@ def test_every_leg_placement_actuates_k_distinct_legs():
 
 def test_curve_study_names_a_directory_that_is_no_run(tmp_path):
     with pytest.raises(ValueError, match="not <study>_seed<S>"):
-        study.curve_study(tmp_path / "nonsense", 1, 0)
-    with pytest.raises(ValueError, match="no evaluations"):
-        study.curve_study(tmp_path / "v1_ppo_full_rate_seed3", 1, 0)
+        study.curve_study([tmp_path / "nonsense"], 1, 0)
+    with pytest.raises(ValueError, match="no evaluations in .*v1_ppo_full_rate_seed3"):
+        study.curve_study([tmp_path / "v1_ppo_full_rate_seed3"], 1, 0)
+    with pytest.raises(ValueError, match="runs of one study"):
+        study.curve_study([tmp_path / "v1_ppo_full_rate_seed3", tmp_path / "v2_ppo_full_rate_seed0"], 1, 0)
