@@ -28,10 +28,10 @@ from cilia_gym.policies import ThesisPolicy
 
 from ..common import announce_machine, log, markdown_table, write_report
 
-SINGLE = [("CiliaBot-v1", "random", {}), ("CiliaBotReduced-v1", "random", {}), ("CiliaBotRate-v1", "random", {}),
-          ("CiliaBotRate-v1", "thesis", {}), ("CiliaBotShear-v1", "random", {}),
-          ("CiliaBot-v1", "random", {"rtol": 0.1, "atol": 0.1, "velocity_error_time": 1.0})]
-VECTOR_IDS = ["CiliaBot-v1", "CiliaBotRate-v1", "CiliaBotShear-v1"]
+SINGLE = [("CiliaBot-v2", "random", {}), ("CiliaBotReduced-v2", "random", {}), ("CiliaBotRate-v2", "random", {}),
+          ("CiliaBotRate-v2", "thesis", {}), ("CiliaBotShear-v2", "random", {}),
+          ("CiliaBot-v2", "random", {"rtol": 0.1, "atol": 0.1, "velocity_error_time": 1.0})]
+VECTOR_IDS = ["CiliaBot-v2", "CiliaBotRate-v2", "CiliaBotShear-v2"]
 #: SolverStats fields reported per env step (where the kernel's time goes)
 SOLVER_COUNTS = ("steps", "rejected_error", "rejected_newton", "rejected_event", "newton_iterations", "newton_failures",
                  "rhs_evals", "jac_evals", "factorizations", "linear_solves", "contact_switches")
@@ -190,7 +190,7 @@ def main() -> None:
                                 + [("one_thread", f"native, K = {largest}, 1 thread"),
                                    ("speedup", "parallel speed-up"), ("subproc", "SubprocVecEnv, 2 workers")])
     name = "env_throughput" if len(parts) == 2 else f"env_throughput_{parts[0]}"
-    path = write_report(name, "Env throughput (CiliaBot-v1)", info, lines)
+    path = write_report(name, "Env throughput (CiliaBot-v2)", info, lines)
     log(f"wrote {path}")
 
 
