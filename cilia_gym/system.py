@@ -100,7 +100,7 @@ class Model(NamedTuple):
     has_body_contact: bool
     contact_point_offsets: np.ndarray  # (2, 2) P1, P2 relative to the centre of mass, Eq. 3.51
     # interface of the structured solver
-    interface: np.ndarray  # leg-local indices of the interface unknowns (X(0), Y(0)) or empty
+    interface: np.ndarray  # leg-local indices of the interface unknowns (X(0), X'(0), Y(0), Y'(0)[, mu]) or empty
     interior: np.ndarray  # leg-local indices of the other free unknowns
     leg_band: int  # sub- and super-diagonals of the legs' interior Newton blocks, -1 = dense (scene.leg_band)
     # banded legs with one constraint over the whole leg (the global penalty): its lambda g (.)^T
