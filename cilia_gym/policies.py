@@ -50,29 +50,68 @@ class ThesisPolicy(_Policy):
         return np.clip(self.sampled_gain * (-self.omega - rate) / env.max_moment, -1.0, 1.0)
 
 
-class MetachronalMomentPolicy(_Policy):
-    """An open-loop travelling wave of base moments (moment mode),
-    M_i(t) = bias + amplitude sin(2 pi frequency t - i lag) on actuated leg i: a
-    hand-designed baseline for the moment-mode studies, where the thesis P-law held over a
-    control step is a weak controller (see :class:`ThesisPolicy`). The defaults follow the
-    thesis gait: legs turning the way its -omega turns them, 90 degrees apart, at its period
-    2 pi / 0.5 rad/s; ``python -m benchmarks.studies.moment_baseline`` tunes bias and amplitude.
-    Time is the env's own (``get_state()["time"]``), so the policy drives a single env."""
+class _TravellingWave(_Policy):
+    """An open-loop travelling wave u_i(t) = bias + amplitude sin(2 pi frequency t - i lag)
+    on actuated leg i, in the physical units of the env's action, clipped at its scale. Time
+    is the env's own (``get_state()["time"]``), so the policy drives a single env."""
+
+    mode = ""  # the env's action_mode this wave drives
+
+    def __init__(self, env, bias: float, amplitude: float, frequency: float, lag_deg: float):
+        super().__init__(env)
+        name = type(self).__name__
+        if self.env.action_mode != self.mode:
+            raise ValueError(f"{name}: expected an env in {self.mode!r} mode, got {self.env.action_mode!r}")
+        for key, value in (("bias", bias), ("amplitude", amplitude), ("frequency", frequency), ("lag_deg", lag_deg)):
+            if not np.isfinite(value):
+                raise ValueError(f"{name}: {key}: expected a finite number, got {value!r}")
+        self.bias, self.amplitude, self.frequency, self.lag = bias, amplitude, frequency, np.radians(lag_deg)
+
+    def wave(self, scale, phase_offsets=None):
+        """Each actuated leg's value over ``scale``, clipped into [-1, 1]; with
+        ``phase_offsets`` (P,) the values (k, P) at those phases behind each leg's."""
+        phase = 2 * np.pi * self.frequency * self.env.get_state()["time"] - self.lag * self.env.actuated
+        if phase_offsets is not None:
+            phase = phase[:, None] - phase_offsets[None, :]
+        return np.clip((self.bias + self.amplitude * np.sin(phase)) / scale, -1.0, 1.0)
+
+
+class MetachronalMomentPolicy(_TravellingWave):
+    """An open-loop travelling wave of base moments [N m] (moment mode): a hand-designed
+    baseline for the moment-mode studies, where the thesis P-law held over a control step is
+    a weak controller (see :class:`ThesisPolicy`). The defaults follow the thesis gait: legs
+    turning the way its -omega turns them, 90 degrees apart, at its period 2 pi / 0.5 rad/s;
+    ``python -m benchmarks.studies.moment_baseline`` tunes bias and amplitude."""
+
+    mode = "moment"
 
     def __init__(self, env, bias: float = -10.0, amplitude: float = 10.0, frequency: float = 0.5 / (2 * np.pi),
                  lag_deg: float = 90.0):
-        super().__init__(env)
-        if self.env.action_mode != "moment":
-            raise ValueError(f"MetachronalMomentPolicy: expected an env in 'moment' mode, got {self.env.action_mode!r}")
-        for name, value in (("bias", bias), ("amplitude", amplitude), ("frequency", frequency), ("lag_deg", lag_deg)):
-            if not np.isfinite(value):
-                raise ValueError(f"MetachronalMomentPolicy: {name}: expected a finite number, got {value!r}")
-        self.bias, self.amplitude, self.frequency, self.lag = bias, amplitude, frequency, np.radians(lag_deg)
+        super().__init__(env, bias, amplitude, frequency, lag_deg)
 
     def _act(self, observation):
-        env = self.env
-        phase = 2 * np.pi * self.frequency * env.get_state()["time"] - self.lag * env.actuated
-        return np.clip((self.bias + self.amplitude * np.sin(phase)) / env.max_moment, -1.0, 1.0)
+        return self.wave(self.env.max_moment)
+
+
+class MetachronalShearPolicy(_TravellingWave):
+    """An open-loop travelling wave of internal shear densities [N/m] (shear mode): the
+    cilia-like baseline of the shear studies, tuned by
+    ``python -m benchmarks.studies.shear_baseline``. ``lag_along_leg_deg`` is the phase by
+    which the leg's last shear node (at the tip) trails its first (at the base), the nodes
+    between evenly: 0 gives the same density along the leg (the leg bends back and forth
+    through the same shapes), other values a bending wave along it, like a cilium's beat."""
+
+    mode = "shear"
+
+    def __init__(self, env, bias: float = 0.0, amplitude: float = 500.0, frequency: float = 0.5, lag_deg: float = 90.0,
+                 lag_along_leg_deg: float = 0.0):
+        super().__init__(env, bias, amplitude, frequency, lag_deg)
+        if not np.isfinite(lag_along_leg_deg):
+            raise ValueError(f"MetachronalShearPolicy: lag_along_leg_deg: expected a finite number, got {lag_along_leg_deg!r}")
+        self.node_phases = np.radians(lag_along_leg_deg) * np.linspace(0.0, 1.0, self.env.shear_nodes)
+
+    def _act(self, observation):
+        return self.wave(self.env.max_shear, self.node_phases).ravel()
 
 
 class ZeroPolicy(_Policy):

@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 
 import cilia_gym  # noqa: F401  (registers the environments)
-from cilia_gym.policies import MetachronalMomentPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy
+from cilia_gym.policies import (
+    MetachronalMomentPolicy, MetachronalShearPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy,
+)
 
 
 def test_metachronal_moments_are_a_travelling_wave_in_the_env_time():
@@ -28,6 +30,23 @@ def test_metachronal_moments_only_in_moment_mode_and_with_finite_parameters():
         MetachronalMomentPolicy(gym.make("CiliaBotRate-v1"))
     with pytest.raises(ValueError, match="amplitude"):
         MetachronalMomentPolicy(gym.make("CiliaBot-v1"), amplitude=float("nan"))
+
+
+def test_metachronal_shear_is_a_travelling_wave_uniform_along_each_leg():
+    env = gym.make("CiliaBotShear-v2")
+    policy = MetachronalShearPolicy(env, bias=100.0, amplitude=300.0, frequency=0.25, lag_deg=90.0)
+    observation, _ = env.reset(seed=0)
+    action = policy.predict(observation)[0]
+    assert action.shape == env.action_space.shape == (9 * 3,)
+    per_leg = action.reshape(9, 3)
+    assert np.all(per_leg == per_leg[:, :1])  # the same density at each of a leg's 3 shear nodes
+    np.testing.assert_allclose(per_leg[:, 0], (100.0 + 300.0 * np.sin(-np.pi / 2 * np.arange(9))) / 500.0, rtol=1e-6)
+    along = MetachronalShearPolicy(env, bias=0.0, amplitude=500.0, frequency=0.25, lag_deg=0.0, lag_along_leg_deg=180.0)
+    np.testing.assert_allclose(along.predict(observation)[0].reshape(9, 3), [[0.0, -1.0, 0.0]] * 9, atol=1e-6)
+    with pytest.raises(ValueError, match="'shear' mode"):
+        MetachronalShearPolicy(gym.make("CiliaBot-v2"))
+    with pytest.raises(ValueError, match="frequency"):
+        MetachronalShearPolicy(env, frequency=float("inf"))
 
 
 def test_reference_policies_have_the_sb3_interface():
