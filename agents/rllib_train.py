@@ -113,6 +113,9 @@ def ppo_config(hp: Hyperparams, seed: int, num_env_runners: int, envs_per_runner
         .env_runners(num_env_runners=num_env_runners, num_envs_per_env_runner=envs_per_runner,
                      gym_env_vectorize_mode="vector_entry_point" if vector else "sync",
                      rollout_fragment_length=n_steps,
+                     # a sample takes as long as its robots need: RLlib's default of 60 s
+                     # discards slower samples (one core stepping 16 robots comes close)
+                     sample_timeout_s=None,
                      env_to_module_connector=(lambda env, spaces=None, device=None: MeanStdFilter())
                      if hp.normalize_kwargs is not None else None)
         .training(train_batch_size_per_learner=n_steps * max(num_env_runners, 1) * envs_per_runner,

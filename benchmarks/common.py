@@ -229,7 +229,10 @@ def load_average() -> str:
 def command_line() -> str:
     """The command that produced a result file (as run from the project root)."""
     module = ".".join(Path(sys.argv[0]).resolve().relative_to(ROOT).with_suffix("").parts)
-    return " ".join([".venv/bin/python", "-m", module, *sys.argv[1:]])
+    interpreter = Path(sys.executable).absolute()
+    # the venv's interpreter as typed (.venv or the Ray extra's .venv-ray), not its resolved target
+    python = str(interpreter.relative_to(ROOT)) if interpreter.is_relative_to(ROOT) else ".venv/bin/python"
+    return " ".join([python, "-m", module, *sys.argv[1:]])
 
 
 def header(title: str, info: dict[str, str], command: str) -> list[str]:
