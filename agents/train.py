@@ -34,6 +34,7 @@ import importlib.util
 import inspect
 import json
 import re
+import sys
 import time
 from dataclasses import dataclass, field
 from functools import partial
@@ -189,7 +190,8 @@ def read_env_spec(model_path: str | Path) -> tuple[str, dict[str, Any]] | None:
 
 
 class _ProgressBar(BaseCallback):
-    """A tqdm bar over the timesteps of this run (SB3's own bar needs ``rich`` too)."""
+    """A tqdm bar over the timesteps of this run (SB3's own bar needs ``rich`` too). Written
+    to a file (a background run's log) it redraws once a minute, not ten times a second."""
 
     def __init__(self, total: int):
         super().__init__()
@@ -198,7 +200,8 @@ class _ProgressBar(BaseCallback):
     def _on_training_start(self) -> None:
         from tqdm import tqdm
 
-        self.bar = tqdm(total=self.total, unit="step", desc="PPO")
+        interactive = sys.stderr.isatty()
+        self.bar = tqdm(total=self.total, unit="step", desc="PPO", mininterval=0.1 if interactive else 60.0)
 
     def _on_step(self) -> bool:
         self.bar.update(self.training_env.num_envs)
