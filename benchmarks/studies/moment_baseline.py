@@ -32,6 +32,20 @@ def cells(summary: dict) -> str:
                       else f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS)
 
 
+def held_out_rows(env_id: str, episodes: int, policies) -> list[str]:
+    """The held-out section: for each (name, policy, policy kwargs, env kwargs), ``episodes``
+    episodes from seed HELD_OUT_SEED with agents.evaluate's metrics."""
+    label = " | ".join(name for _, name, _ in COLUMNS)
+    lines = ["", f"## Held out: {episodes} episodes from seed {HELD_OUT_SEED}", "",
+             f"| policy | {label} |", "|---|" + "---|" * len(COLUMNS)]
+    for name, policy, policy_kwargs, env_kwargs in policies:
+        _, summary = evaluate_policy_metrics(env_id, env_kwargs, policy, episodes, HELD_OUT_SEED,
+                                             policy_kwargs=policy_kwargs)
+        lines.append(f"| {name} | {cells(summary)} |")
+        print(lines[-1], flush=True)
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seconds", type=float, default=20.0)
@@ -58,14 +72,9 @@ def main() -> None:
         speed = summary["forward_speed"]["mean"] if summary["fraction_ended_early"] == 0.0 else -float("inf")
         if best is None or speed > best[0]:
             best = (speed, kwargs)
-    lines += ["", f"## Held out: {args.check_seeds} episodes from seed {HELD_OUT_SEED}", "",
-              f"| policy | {label} |", "|---|" + "---|" * len(COLUMNS)]
-    for name, policy, kwargs in (("metachronal_moment " + str(best[1]), "metachronal_moment", best[1]),
-                                 ("thesis (sampled P-law)", "thesis", None), ("zero", "zero", None)):
-        _, summary = evaluate_policy_metrics(ENV_ID, env_kwargs, policy, args.check_seeds, HELD_OUT_SEED,
-                                             policy_kwargs=kwargs)
-        lines.append(f"| {name} | {cells(summary)} |")
-        print(lines[-1], flush=True)
+    lines += held_out_rows(ENV_ID, args.check_seeds,
+                           [("metachronal_moment " + str(best[1]), "metachronal_moment", best[1], env_kwargs),
+                            ("thesis (sampled P-law)", "thesis", None, env_kwargs), ("zero", "zero", None, env_kwargs)])
     write_report("moment_baseline", "Hand-designed base-moment controllers", info, lines)
 
 

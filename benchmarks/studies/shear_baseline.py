@@ -27,7 +27,7 @@ import gymnasium as gym
 from agents.evaluate import evaluate_policy_metrics
 
 from ..common import announce_machine, write_report
-from .moment_baseline import COLUMNS, HELD_OUT_SEED, cells
+from .moment_baseline import COLUMNS, cells, held_out_rows
 
 ENV_ID = "CiliaBotShear-v2"
 
@@ -69,17 +69,11 @@ def main() -> None:
         speed = summary["forward_speed"]["mean"] if summary["fraction_ended_early"] == 0.0 else -float("inf")
         if best is None or speed > best[0]:
             best = (speed, kwargs)
-    lines += ["", f"## Held out: {args.check_seeds} episodes from seed {HELD_OUT_SEED}", "",
-              f"| policy | {label} |", "|---|" + "---|" * len(COLUMNS)]
     longer = {"episode_seconds": 2 * args.seconds}
-    for name, policy, kwargs, episode in (("metachronal_shear " + str(best[1]), "metachronal_shear", best[1], env_kwargs),
-                                          (f"the same, {2 * args.seconds:g} s episodes", "metachronal_shear", best[1],
-                                           longer),
-                                          ("zero", "zero", None, env_kwargs), ("random", "random", None, env_kwargs)):
-        _, summary = evaluate_policy_metrics(ENV_ID, episode, policy, args.check_seeds, HELD_OUT_SEED,
-                                             policy_kwargs=kwargs)
-        lines.append(f"| {name} | {cells(summary)} |")
-        print(lines[-1], flush=True)
+    lines += held_out_rows(ENV_ID, args.check_seeds,
+                           [("metachronal_shear " + str(best[1]), "metachronal_shear", best[1], env_kwargs),
+                            (f"the same, {2 * args.seconds:g} s episodes", "metachronal_shear", best[1], longer),
+                            ("zero", "zero", None, env_kwargs), ("random", "random", None, env_kwargs)])
     write_report("shear_baseline", "Hand-designed internal-shear controllers", info, lines)
 
 
