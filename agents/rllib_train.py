@@ -49,7 +49,7 @@ import numpy as np
 import yaml
 
 from .metrics import robot_weight
-from .train import RUNS_DIR, Hyperparams, _git_commit, _versions, load_hyperparams
+from .train import RUNS_DIR, Hyperparams, git_commit, load_hyperparams, package_versions
 
 MAPPED = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "ent_coef", "learning_rate",
           "policy_kwargs", "policy", "device"}
@@ -162,7 +162,7 @@ def train(config: str | Path, study: str | None, seed: int = 0, timesteps: int |
     (out_dir / "config.yml").write_text(yaml.safe_dump({hp.study: {**hp.raw, "env": hp.env_id}}, sort_keys=False))
     (out_dir / "args.yml").write_text(yaml.safe_dump(args, sort_keys=False))
     (out_dir / "env.json").write_text(json.dumps({"env_id": hp.env_id, "env_kwargs": hp.env_kwargs}, indent=2))
-    commit = _git_commit()  # the code the run starts with (HEAD may move while it trains)
+    commit = git_commit()  # the code the run starts with (HEAD may move while it trains)
     ray.init(address=address, ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
     start = time.perf_counter()
     algo = ppo_config(hp, seed, num_env_runners, envs_per_runner).build_algo()
@@ -186,7 +186,7 @@ def train(config: str | Path, study: str | None, seed: int = 0, timesteps: int |
                     next_checkpoint = (steps // checkpoint_freq + 1) * checkpoint_freq
         summary = {"engine": "rllib", "study": hp.study, "env_id": hp.env_id, "env_kwargs": hp.env_kwargs,
                    "seed": seed, "env_steps": steps, "wall_clock_seconds": time.perf_counter() - start,
-                   "git_commit": commit, "versions": {**_versions(), "ray": ray.__version__}}
+                   "git_commit": commit, "versions": {**package_versions(), "ray": ray.__version__}}
         (out_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
     finally:
         algo.stop()

@@ -269,7 +269,7 @@ def _prepend_evaluations(path: Path, earlier: dict[str, np.ndarray]) -> None:
                       for key, values in earlier.items()})
 
 
-def _git_commit() -> str | None:
+def git_commit() -> str | None:
     """HEAD of the repository the package runs from, with "-dirty" for uncommitted changes."""
     import subprocess
 
@@ -283,7 +283,7 @@ def _git_commit() -> str | None:
     return commit.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
 
 
-def _versions() -> dict[str, str]:
+def package_versions() -> dict[str, str]:
     from importlib.metadata import PackageNotFoundError, version
 
     versions = {}
@@ -319,7 +319,7 @@ def train(
     count env steps summed over the ``n_envs`` envs.
     """
     hp = config if isinstance(config, Hyperparams) else load_hyperparams(config)
-    commit = _git_commit()  # the code the run starts with (HEAD may move while it trains)
+    commit = git_commit()  # the code the run starts with (HEAD may move while it trains)
     n_envs = n_envs or hp.n_envs
     total_timesteps = int(timesteps or hp.n_timesteps)
     out_dir = Path(out) if out is not None else RUNS_DIR / f"{hp.study}_seed{seed}"
@@ -407,7 +407,7 @@ def train(
         "tensorboard": "tensorboard" in formats,
         "vec_env": type(train_env.unwrapped).__name__,
         "git_commit": commit,
-        "versions": _versions(),
+        "versions": package_versions(),
     }
     (out_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
     train_env.close()
