@@ -1,7 +1,7 @@
 """Env steps per second: single envs (with the solver / Python split), the native vector env
 at K robots, and SB3's SubprocVecEnv with 2 workers as the baseline of a 2-core machine.
 
-    python -m benchmarks.perf.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64] [--parts single,batched]
+    python -m benchmarks.perf.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64] [--parts single,batched,python]
 
 Random actions (uniform in [-1, 1], seeded) at the full scale of the registered default;
 medians over ``--repeats`` runs, each started with reset(seed=0) after a warm-up step (the
@@ -9,8 +9,10 @@ numba cache load is not timed). "solver" is the time inside the step kernel
 (:func:`cilia_gym.envs.kernels.step_robot`, including the call's argument conversion),
 "outside the kernel" the rest of ``env.step``, and "policy and loop" the time spent outside
 ``env.step`` (the action, the benchmark loop, resets). Episode ends are reset and counted. The parallel speed-up of the native vector env is measured on the
-same K robots (same trajectories) with one numba thread and with all cores. Result:
-``benchmarks/results/env_throughput.md`` (``env_throughput_<part>.md`` for one part).
+same K robots (same trajectories) with one numba thread and with all cores. The ``python``
+part splits the Python per env step into the Python code itself (the kernel stubbed) and
+the cache refills after a real kernel call (see :class:`KernelTimer`). Result:
+``benchmarks/results/env_throughput.md`` (``env_throughput_<parts>.md`` for other parts).
 """
 
 from __future__ import annotations
@@ -23,7 +25,6 @@ import gymnasium as gym
 import numpy as np
 
 import cilia_gym  # noqa: F401  (registers the environments)
-from cilia_gym.envs import kernels
 from cilia_gym.policies import ThesisPolicy
 
 from ..common import announce_machine, log, markdown_table, write_report
@@ -32,34 +33,49 @@ SINGLE = [("CiliaBot-v2", "random", {}), ("CiliaBotReduced-v2", "random", {}), (
           ("CiliaBotRate-v2", "thesis", {}), ("CiliaBotShear-v2", "random", {}),
           ("CiliaBot-v2", "random", {"rtol": 0.1, "atol": 0.1, "velocity_error_time": 1.0})]
 VECTOR_IDS = ["CiliaBot-v2", "CiliaBotRate-v2", "CiliaBotShear-v2"]
+#: megabytes read between stubbed kernel calls: more than the last-level cache, as after a real kernel call
+FLUSH_MB = 64
 #: SolverStats fields reported per env step (where the kernel's time goes)
 SOLVER_COUNTS = ("steps", "rejected_error", "rejected_newton", "rejected_event", "newton_iterations", "newton_failures",
                  "rhs_evals", "jac_evals", "factorizations", "linear_solves", "contact_switches")
 
 
 class KernelTimer:
-    """Wraps the step kernel the env calls and adds up its wall time."""
+    """Wraps a step kernel the env calls (``step_robot`` of the single env, ``step_batch`` of
+    the vector env) and adds up its wall time; ``last`` is that of the latest call.
 
-    def __init__(self):
-        self.seconds = 0.0
-        self.original = kernels.step_robot
+    With ``stub`` set, the kernel runs once and later calls return that first outcome,
+    after reading ``flush_mb`` megabytes of memory (the caches a real kernel call leaves
+    behind), so that only the Python around the kernel is left to time."""
+
+    def __init__(self, module_name: str = "ciliabot", kernel: str = "step_robot", stub: bool = False,
+                 flush_mb: float = 0.0):
+        import importlib
+
+        self.module = importlib.import_module(f"cilia_gym.envs.{module_name}")
+        self.kernel = kernel
+        self.original = getattr(self.module, kernel)
+        self.seconds = self.last = 0.0
+        self.stub = stub
+        self.flush = np.ones(int(flush_mb * 2**20 / 8))
+        self.outcome = None
 
     def __enter__(self):
-        import cilia_gym.envs.ciliabot as module
-
         def timed(*args):
             start = time.perf_counter()
-            outcome = self.original(*args)
-            self.seconds += time.perf_counter() - start
-            return outcome
+            if not self.stub or self.outcome is None:
+                self.outcome = self.original(*args)
+            if self.flush.size:
+                self.flush.sum()
+            self.last = time.perf_counter() - start
+            self.seconds += self.last
+            return self.outcome
 
-        module.step_robot = timed
+        setattr(self.module, self.kernel, timed)
         return self
 
     def __exit__(self, *exc):
-        import cilia_gym.envs.ciliabot as module
-
-        module.step_robot = self.original
+        setattr(self.module, self.kernel, self.original)
 
 
 def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
@@ -102,6 +118,42 @@ def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
             **{f"{key}_per_step": value / steps for key, value in counts.items()}}
 
 
+def python_us(env_id: str, steps: int, stub: bool = False, flush_mb: float = 0.0) -> float:
+    """Median over ``steps`` random-action steps of the single env's Python per env step
+    (``env.step`` minus the kernel), with the real kernel or a :class:`KernelTimer` stub."""
+    env = gym.make(env_id)
+    rng = np.random.default_rng(0)
+    env.reset(seed=0)
+    env.step(rng.uniform(-1.0, 1.0, env.action_space.shape))
+    samples = []
+    with KernelTimer(stub=stub, flush_mb=flush_mb) as timer:
+        for _ in range(steps):
+            action = rng.uniform(-1.0, 1.0, env.action_space.shape)
+            start = time.perf_counter()
+            _, _, terminated, truncated, _ = env.step(action)
+            samples.append(time.perf_counter() - start - timer.last)
+            if terminated or truncated:
+                env.reset()
+    return 1e6 * statistics.median(samples)
+
+
+def batched_python_us(env_id: str, count: int, steps: int) -> float:
+    """Median of the native vector env's Python per robot and env step (``step`` minus
+    :func:`~cilia_gym.envs.kernels.step_batch`), random actions, same-step autoreset."""
+    vec = gym.make_vec(env_id, num_envs=count, vectorization_mode="vector_entry_point")
+    rng = np.random.default_rng(0)
+    vec.reset(seed=0)
+    vec.step(rng.uniform(-1.0, 1.0, vec.action_space.shape))
+    samples = []
+    with KernelTimer("vector", "step_batch") as timer:
+        for _ in range(max(3, steps // count)):
+            actions = rng.uniform(-1.0, 1.0, vec.action_space.shape)
+            start = time.perf_counter()
+            vec.step(actions)
+            samples.append((time.perf_counter() - start - timer.last) / count)
+    return 1e6 * statistics.median(samples)
+
+
 def vector_run(env_id: str, count: int, steps: int, threads: int | None = None) -> float:
     import numba
 
@@ -141,7 +193,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--counts", default="1,4,16,64", help="robots per native vector env")
-    parser.add_argument("--parts", default="single,batched")
+    parser.add_argument("--parts", default="single,batched", help="of single, batched, python")
     args = parser.parse_args()
     if args.repeats < 3:
         parser.error("--repeats: at least 3 runs are needed for a median")
@@ -154,6 +206,13 @@ def main() -> None:
                **{key: statistics.median(r[key] for r in runs) for key in runs[0]}}
         log(str(row))
         single_rows.append(row)
+    python_rows = []
+    for env_id in VECTOR_IDS if "python" in parts else []:
+        row = {"env": env_id, "stub": python_us(env_id, 20 * args.steps, stub=True),
+               "stub_flushed": python_us(env_id, 20 * args.steps, stub=True, flush_mb=FLUSH_MB),
+               "real": python_us(env_id, args.steps), "batched": batched_python_us(env_id, 16, 16 * args.steps)}
+        log(str(row))
+        python_rows.append(row)
     counts = [int(c) for c in args.counts.split(",")]
     for env_id in VECTOR_IDS if "batched" in parts else []:
         row = {"env": env_id}
@@ -189,7 +248,17 @@ def main() -> None:
         lines += markdown_table(vector_rows, [("env", "env")] + [(f"K{c}", f"native, K = {c}") for c in counts]
                                 + [("one_thread", f"native, K = {largest}, 1 thread"),
                                    ("speedup", "parallel speed-up"), ("subproc", "SubprocVecEnv, 2 workers")])
-    name = "env_throughput" if len(parts) == 2 else f"env_throughput_{parts[0]}"
+    if python_rows:
+        lines += ["", "## Python per env step", "", "Medians over the steps of one run, random actions, microseconds: "
+                  "`env.step` minus the step kernel. *Stub*: the kernel replaced by its first outcome (the same "
+                  "Python work, warm caches); *stub after a flush*: the same after reading "
+                  f"{FLUSH_MB} MB, as a real kernel call that evicts the caches would; *real kernel*: "
+                  f"{args.steps} steps with the kernel; *native vector env*: its `step` minus "
+                  "`step_batch`, per robot, K = 16.", ""]
+        lines += markdown_table(python_rows, [("env", "env"), ("stub", "stub"),
+                                              ("stub_flushed", f"stub after a {FLUSH_MB} MB flush"),
+                                              ("real", "real kernel"), ("batched", "native vector env, per robot")])
+    name = "env_throughput" if set(parts) == {"single", "batched"} else "env_throughput_" + "_".join(parts)
     path = write_report(name, "Env throughput (CiliaBot-v2)", info, lines)
     log(f"wrote {path}")
 
