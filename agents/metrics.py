@@ -11,8 +11,12 @@ from numpy.typing import ArrayLike
 
 #: |distance| below which the cost of transport is reported as infinite [m].
 MIN_DISTANCE = 1e-9
-#: basal rate below which a leg counts as at rest over a control step [rad/s]
-MIN_TURNING_RATE = 0.05
+#: net basal rate over :data:`TURNING_WINDOW` below which a leg counts as not turning
+#: [rad/s]: a fifth of the thesis controller's omega = 0.5 rad/s
+MIN_TURNING_RATE = 0.1
+#: the window of that net rate [s]: long enough that jitter about a fixed angle (random
+#: rate targets or shear) nets out, short against the thesis gait's period 2 pi / omega
+TURNING_WINDOW = 2.0
 
 
 def _mean_resultant(angles_rad: np.ndarray, axis=None) -> np.ndarray:
@@ -59,28 +63,44 @@ def metachronal_order(phase_lags_rad: ArrayLike) -> float:
     return float(np.mean(np.abs(_mean_resultant(lags, axis=1))))
 
 
-def wave_order(time: ArrayLike, basal_angles_rad: ArrayLike, min_rate: float = MIN_TURNING_RATE) -> dict[str, float]:
-    """How steady a travelling wave the legs form, from basal angles ``(T+1, N)`` [rad] at
-    the instants ``time`` ``(T+1,)`` [s].
+def wave_order(time: ArrayLike, basal_angles_rad: ArrayLike, min_rate: float = MIN_TURNING_RATE,
+               window: float = TURNING_WINDOW) -> dict[str, float]:
+    """How steady a travelling wave of turning legs the robot forms, from basal angles
+    ``(T+1, N)`` [rad] at the instants ``time`` ``(T+1,)`` [s].
 
-    A leg turns over a step when its mean basal rate exceeds ``min_rate``. For each
-    neighbour pair k, z_k = (1/T) sum over the steps where both legs turn of exp(i lag_tk);
-    the wave order is |mean_k z_k|, the wave lag arg(mean_k z_k). It is 1 for a steady wave
-    of all legs turning with one common lag; 0 for a robot at rest, however its legs are
-    placed (the old :func:`metachronal_order` scores a standing robot by its initial lags);
-    about 1/sqrt(T (N-1)) for random motion. A synchronous gait is a wave of lag 0, so read
-    the order with the lag. Also returns the fraction of leg-steps that turn.
+    A leg turns over a step when its net rate over the ``window`` seconds centred on that
+    step (shortened at the episode's ends) exceeds ``min_rate``: a net rate, so that legs
+    that jitter about fixed angles, as under random rate targets or random shear, do not
+    count. For each neighbour pair k, z_k = (1/T) sum over the steps where both legs turn
+    of exp(i lag_tk); the wave order is |mean_k z_k|, the wave lag arg(mean_k z_k). It is 1
+    for a steady wave of all legs turning with one common lag; 0 for a robot at rest or
+    jittering, however its legs are placed (the old :func:`metachronal_order` scores a
+    standing robot by its initial lags); about 1/sqrt(T (N-1)) for legs turning at random.
+    A synchronous gait is a wave of lag 0, so read the order with the lag. Also returns the
+    fraction of leg-steps that turn.
+
+    The lag is that of the basal angles, so this measures waves of rotating legs (the
+    thesis' gait); legs that swing to and fro with a phase lag (a cilium's beat) net no
+    rotation and score 0.
     """
     time = np.asarray(time, dtype=float)
     psi = np.unwrap(np.asarray(basal_angles_rad, dtype=float), axis=0)
     if psi.ndim != 2 or psi.shape[0] < 2 or psi.shape[1] < 2 or time.shape != (psi.shape[0],):
         raise ValueError(f"wave_order: expected (T+1, N) basal angles with T >= 1, N >= 2 and (T+1,) times, "
                          f"got {psi.shape} and {time.shape}")
-    rate = np.diff(psi, axis=0) / np.diff(time)[:, None]
-    turning = np.abs(rate) > min_rate
+    if not (window >= 0.0 and min_rate >= 0.0):
+        raise ValueError(f"wave_order: expected window >= 0 and min_rate >= 0, got {window} and {min_rate}")
+    steps = psi.shape[0] - 1
+    middle = 0.5 * (time[:-1] + time[1:])
+    first = np.clip(np.searchsorted(time, middle - 0.5 * window, side="right") - 1, 0, steps - 1)
+    last = np.clip(np.searchsorted(time, middle + 0.5 * window, side="left"), 1, steps)
+    first = np.minimum(first, np.arange(steps))  # the window holds at least its own step
+    last = np.maximum(last, np.arange(1, steps + 1))
+    net_rate = (psi[last] - psi[first]) / (time[last] - time[first])[:, None]
+    turning = np.abs(net_rate) > min_rate
     both = turning[:, :-1] & turning[:, 1:]
     lag = psi[1:, :-1] - psi[1:, 1:]
-    per_pair = np.sum(np.where(both, np.exp(1j * lag), 0.0), axis=0) / len(rate)
+    per_pair = np.sum(np.where(both, np.exp(1j * lag), 0.0), axis=0) / steps
     resultant = np.mean(per_pair)
     order = float(np.abs(resultant))
     return {"wave_order": order, "wave_lag_deg": float(np.degrees(np.angle(resultant))) if order > 0 else float("nan"),

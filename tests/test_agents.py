@@ -51,11 +51,14 @@ def synthetic_angles(kind, steps=400, legs=9, dt=0.05):
         return time, -0.5 * time[:, None] + np.zeros(legs)
     if kind == "wave":
         return time, start - 0.5 * time[:, None]
+    if kind == "jitter":  # fast small oscillations about the initial angles: up to 1.6 rad/s, no net turning
+        return time, start + 0.05 * np.sin(2.0 * np.pi * 5.0 * time[:, None] + rng.uniform(0.0, 6.3, legs))
     return time, start + np.cumsum(rng.normal(0.0, 1.0, (steps + 1, legs)), axis=0)  # random motion
 
 
 @pytest.mark.parametrize("kind, low, high, lag", [
-    ("rest", 0.0, 0.0, None), ("synchronous", 0.999, 1.0, 0.0), ("wave", 0.999, 1.0, 90.0), ("random", 0.0, 0.05, None),
+    ("rest", 0.0, 0.0, None), ("jitter", 0.0, 0.0, None), ("synchronous", 0.999, 1.0, 0.0), ("wave", 0.999, 1.0, 90.0),
+    ("random", 0.0, 0.05, None),
 ])
 def test_wave_order_tells_a_travelling_wave_from_rest_synchrony_and_noise(kind, low, high, lag):
     time, angles = synthetic_angles(kind)
@@ -63,11 +66,21 @@ def test_wave_order_tells_a_travelling_wave_from_rest_synchrony_and_noise(kind, 
     assert low <= result["wave_order"] <= high
     if lag is not None:
         assert result["wave_lag_deg"] == pytest.approx(lag, abs=1e-6)
-    assert result["turning_fraction"] == (0.0 if kind == "rest" else pytest.approx(1.0, abs=0.05))
-    # the old order parameter scores the standing robot as a perfect wave
-    if kind == "rest":
+    assert result["turning_fraction"] == (0.0 if kind in ("rest", "jitter") else pytest.approx(1.0, abs=0.05))
+    # the old order parameter scores the standing or jittering robot as a near-perfect wave
+    if kind in ("rest", "jitter"):
         lags = np.degrees(angles[1:, :-1] - angles[1:, 1:])
         assert metrics.metachronal_order(np.radians(lags)) > 0.99
+
+
+def test_wave_order_needs_its_window_to_ignore_jitter():
+    time, angles = synthetic_angles("jitter")
+    instantaneous = metrics.wave_order(time, angles, window=0.0)  # the rate over each step alone
+    assert instantaneous["turning_fraction"] > 0.5 and instantaneous["wave_order"] > 0.5
+    short_time, short_angles = synthetic_angles("wave", steps=10)  # an episode shorter than the window
+    assert metrics.wave_order(short_time, short_angles)["wave_order"] == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="window"):
+        metrics.wave_order(time, angles, window=-1.0)
 
 
 def test_cost_of_transport():
