@@ -1,4 +1,4 @@
-"""Hand-designed base-moment controllers on CiliaBot-v1: the baseline of the moment studies.
+"""Hand-designed base-moment controllers on CiliaBot-v2: the baseline of the moment studies.
 
     python -m benchmarks.studies.moment_baseline [--seconds 20] [--biases -5 -10 -20 -40]
         [--amplitudes 0 10 20] [--lags 90 -90] [--seed 0] [--check-seeds 3]
@@ -20,7 +20,7 @@ from agents.evaluate import evaluate_policy_metrics
 
 from ..common import announce_machine, write_report
 
-ENV_ID = "CiliaBot-v1"
+ENV_ID = "CiliaBot-v2"
 HELD_OUT_SEED = 100
 COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("cost_of_transport", "CoT", ".2f"),
            ("wave_order", "wave order", ".2f"), ("turning_fraction", "turning fraction", ".2f"),
