@@ -46,6 +46,20 @@ def held_out_rows(env_id: str, episodes: int, policies) -> list[str]:
     return lines
 
 
+def grid_rows(env_id: str, env_kwargs: dict, policy: str, settings: list[dict], seed: int) -> tuple[list[str], dict]:
+    """One episode of seed ``seed`` per policy-kwargs dict of ``settings``: the table rows
+    (the setting's values, then :data:`COLUMNS`) and the fastest setting whose episode did
+    not end early."""
+    rows, best_speed, best = [], -float("inf"), settings[0]
+    for kwargs in settings:
+        _, summary = evaluate_policy_metrics(env_id, env_kwargs, policy, 1, seed, policy_kwargs=kwargs)
+        rows.append("| " + " | ".join(f"{value:g}" for value in kwargs.values()) + f" | {cells(summary)} |")
+        print(rows[-1], flush=True)
+        if summary["fraction_ended_early"] == 0.0 and summary["forward_speed"]["mean"] > best_speed:
+            best_speed, best = summary["forward_speed"]["mean"], kwargs
+    return rows, best
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seconds", type=float, default=20.0)
@@ -61,19 +75,14 @@ def main() -> None:
     lines = [f"`{ENV_ID}` (max_moment 40 N m), episodes of {args.seconds:g} s; mean ± std over episodes.", "",
              f"## Grid, one episode (seed {args.seed})", "",
              f"| bias [N m] | amplitude [N m] | lag [deg] | {label} |", "|---|---|---|" + "---|" * len(COLUMNS)]
-    best = None
-    for bias, amplitude, lag in itertools.product(args.biases, args.amplitudes, args.lags):
-        if amplitude == 0.0 and lag != args.lags[0]:
-            continue  # without a wave the lag does nothing
-        kwargs = {"bias": bias, "amplitude": amplitude, "lag_deg": lag}
-        _, summary = evaluate_policy_metrics(ENV_ID, env_kwargs, "metachronal_moment", 1, args.seed, policy_kwargs=kwargs)
-        lines.append(f"| {bias:g} | {amplitude:g} | {lag:g} | {cells(summary)} |")
-        print(lines[-1], flush=True)
-        speed = summary["forward_speed"]["mean"] if summary["fraction_ended_early"] == 0.0 else -float("inf")
-        if best is None or speed > best[0]:
-            best = (speed, kwargs)
+    # without a wave (amplitude 0) the lag does nothing
+    settings = [{"bias": bias, "amplitude": amplitude, "lag_deg": lag}
+                for bias, amplitude, lag in itertools.product(args.biases, args.amplitudes, args.lags)
+                if amplitude != 0.0 or lag == args.lags[0]]
+    rows, best = grid_rows(ENV_ID, env_kwargs, "metachronal_moment", settings, args.seed)
+    lines += rows
     lines += held_out_rows(ENV_ID, args.check_seeds,
-                           [("metachronal_moment " + str(best[1]), "metachronal_moment", best[1], env_kwargs),
+                           [("metachronal_moment " + str(best), "metachronal_moment", best, env_kwargs),
                             ("thesis (sampled P-law)", "thesis", None, env_kwargs), ("zero", "zero", None, env_kwargs)])
     write_report("moment_baseline", "Hand-designed base-moment controllers", info, lines)
 

@@ -24,10 +24,9 @@ import itertools
 
 import gymnasium as gym
 
-from agents.evaluate import evaluate_policy_metrics
 
 from ..common import announce_machine, write_report
-from .moment_baseline import COLUMNS, cells, held_out_rows
+from .moment_baseline import COLUMNS, grid_rows, held_out_rows
 
 ENV_ID = "CiliaBotShear-v2"
 
@@ -58,21 +57,15 @@ def main() -> None:
              f"## Grid, one episode (seed {args.seed})", "",
              f"| bias [N/m] | amplitude [N/m] | frequency [Hz] | lag [deg] | lag along the leg [deg] | {label} |",
              "|---|---|---|---|---|" + "---|" * len(COLUMNS)]
-    best = None
-    for bias, amplitude, frequency, lag, along in itertools.product(args.biases, args.amplitudes, args.frequencies,
-                                                                    args.lags, args.lags_along_leg):
-        kwargs = {"bias": bias, "amplitude": amplitude, "frequency": frequency, "lag_deg": lag,
-                  "lag_along_leg_deg": along}
-        _, summary = evaluate_policy_metrics(ENV_ID, env_kwargs, "metachronal_shear", 1, args.seed, policy_kwargs=kwargs)
-        lines.append(f"| {bias:g} | {amplitude:g} | {frequency:g} | {lag:g} | {along:g} | {cells(summary)} |")
-        print(lines[-1], flush=True)
-        speed = summary["forward_speed"]["mean"] if summary["fraction_ended_early"] == 0.0 else -float("inf")
-        if best is None or speed > best[0]:
-            best = (speed, kwargs)
+    settings = [{"bias": bias, "amplitude": amplitude, "frequency": frequency, "lag_deg": lag, "lag_along_leg_deg": along}
+                for bias, amplitude, frequency, lag, along in itertools.product(
+                    args.biases, args.amplitudes, args.frequencies, args.lags, args.lags_along_leg)]
+    rows, best = grid_rows(ENV_ID, env_kwargs, "metachronal_shear", settings, args.seed)
+    lines += rows
     longer = {"episode_seconds": 2 * args.seconds}
     lines += held_out_rows(ENV_ID, args.check_seeds,
-                           [("metachronal_shear " + str(best[1]), "metachronal_shear", best[1], env_kwargs),
-                            (f"the same, {2 * args.seconds:g} s episodes", "metachronal_shear", best[1], longer),
+                           [("metachronal_shear " + str(best), "metachronal_shear", best, env_kwargs),
+                            (f"the same, {2 * args.seconds:g} s episodes", "metachronal_shear", best, longer),
                             ("zero", "zero", None, env_kwargs), ("random", "random", None, env_kwargs)])
     write_report("shear_baseline", "Hand-designed internal-shear controllers", info, lines)
 
