@@ -1,0 +1,10 @@
+config: configs/agents/ppo.yml
+study: v2_ppo_full_rate_sde
+seed: 0
+timesteps: null
+out: runs/agents/v2_ppo_full_rate_sde_seed0
+resume: runs/agents/v2_ppo_full_rate_sde_seed0/checkpoints/ppo_750000_steps.zip
+n_envs: 16
+eval_freq: 50000
+eval_episodes: 3
+checkpoint_freq: 50000
