@@ -76,14 +76,17 @@ v2_ppo_full_rate:
 
 # gSDE (Raffin et al. 2022, rl-zoo3's pybullet settings): a leg's angle integrates its
 # rate, so independent noise at every 0.05 s step averages out; noise held for 2 s turns legs
-v2_ppo_full_rate_sde:
+_v2_sde: &v2_sde
   <<: *v1
-  env: CiliaBotRate-v2
-  description: as v2_ppo_full_rate, with gSDE exploration whose noise is resampled every 40 control steps (2 s)
   use_sde: true
   sde_sample_freq: 40
   # gSDE's log_std scales the noise weights: -2 gives an action std of ~0.5 on 64 tanh features
   policy_kwargs: "dict(log_std_init=-2, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
+v2_ppo_full_rate_sde:
+  <<: *v2_sde
+  env: CiliaBotRate-v2
+  description: as v2_ppo_full_rate, with gSDE exploration whose noise is resampled every 40 control steps (2 s)
 
 v2_ppo_full_moment:
   <<: *v1
@@ -117,6 +120,40 @@ v2_ppo_shear:
   <<: *v1
   env: CiliaBotShear-v2
   description: internal shear densities only (3 control points per leg), no base moments
+
+# the same studies with gSDE held for 2 s, which made v2_ppo_full_rate faster and drive more legs
+v2_ppo_full_moment_sde:
+  <<: *v2_sde
+  env: CiliaBot-v2
+  description: as v2_ppo_full_moment (base moments, +-40 N m), with gSDE held for 2 s
+
+v2_ppo_reduced3_rate_sde:
+  <<: *v2_sde
+  env: CiliaBotRate-v2
+  description: as v2_ppo_reduced3_rate (legs 1, 5, 9, target rates), with gSDE held for 2 s
+  env_kwargs: {actuated_legs: 3}
+
+v2_ppo_reduced5_rate_sde:
+  <<: *v2_sde
+  env: CiliaBotRate-v2
+  description: as v2_ppo_reduced5_rate (legs 1, 3, 5, 7, 9, target rates), with gSDE held for 2 s
+  env_kwargs: {actuated_legs: 5}
+
+v2_ppo_reduced3_moment_sde:
+  <<: *v2_sde
+  env: CiliaBotReduced-v2
+  description: as v2_ppo_reduced3_moment (legs 1, 5, 9, base moments), with gSDE held for 2 s
+
+v2_ppo_energy_rate_sde:
+  <<: *v2_sde
+  env: CiliaBotRate-v2
+  description: as v2_ppo_energy_rate (reward = speed - 0.01 x actuation power), with gSDE held for 2 s
+  env_kwargs: {ctrl_cost_weight: 0.01}
+
+v2_ppo_shear_sde:
+  <<: *v2_sde
+  env: CiliaBotShear-v2
+  description: as v2_ppo_shear (internal shear densities only), with gSDE held for 2 s
 
 # --- the -v0 wave (committed models in agents/models/): 2 envs in subprocesses, 4e4-2e5 steps
 _v0: &v0
