@@ -328,6 +328,7 @@ PLACEMENTS = {
     1: {"rear": [0], "centre": [4], "front": [8]},
     2: {"rear": [0, 1], "centre": [4, 5], "spread (rear and front)": [0, 8], "front": [7, 8]},
     3: {"rear": [0, 1, 2], "centre": [3, 4, 5], "spread": [0, 4, 8], "front": [6, 7, 8]},
+    5: {"odd legs (v2_ppo_reduced5_rate's)": [0, 2, 4, 6, 8]},
     9: {"all (the reference)": list(range(9))},
 }
 PLACEMENT_ENV = "CiliaBotRate-v2"
@@ -336,7 +337,7 @@ PLACEMENT_COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("cost_of_transpor
 
 
 def placement_study(episodes: int, seed: int) -> str:
-    """The thesis controller (rate mode) on k = 1, 2, 3 (and all 9) actuated legs at the places of
+    """The thesis controller (rate mode) on k = 1, 2, 3, 5 (and all 9) actuated legs at the places of
     ``PLACEMENTS``, the others passive on the basal springs: which legs carry the gait?
     ``agents/results/placements.md``."""
     header = "| k | placement | legs | " + " | ".join(label for _, label, _ in PLACEMENT_COLUMNS) + " | ended early |"
