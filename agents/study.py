@@ -5,6 +5,7 @@
     python -m agents.study --springs    # thesis controller on k legs against basal spring stiffness
     python -m agents.study --placements # thesis controller on k = 1, 2, 3 legs at different places
     python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0 [...]   # runs' curves, also unfinished
+    python -m agents.study --pareto [MODEL ...]   # the thesis controller's speed / CoT front against models
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -30,7 +31,7 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
-from .evaluate import evaluate_policy_metrics
+from .evaluate import evaluate_policy_metrics, resolve_env
 from .metrics import circular_mean_deg, circular_spread_deg
 
 ROOT = Path(__file__).resolve().parent
@@ -359,6 +360,84 @@ def placement_study(episodes: int, seed: int) -> str:
     return text
 
 
+PARETO_ENV = "CiliaBotRate-v2"
+#: the thesis controller's omega [rad/s] for its speed / cost-of-transport front; 1 is the action bound
+PARETO_OMEGAS = (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0)
+
+
+class ParetoPoint(NamedTuple):
+    name: str
+    speed: float  # m/s, mean over episodes
+    cost_of_transport: float
+
+
+def front_speed(front: list[ParetoPoint], cost_of_transport: float) -> float | None:
+    """The thesis front's speed at ``cost_of_transport``: linear between its points (which
+    rise in both speed and cost), its top speed beyond its costliest point (more cost buys
+    no more speed within the action bound), None below its cheapest point."""
+    costs = np.array([point.cost_of_transport for point in front])
+    if cost_of_transport < costs.min():
+        return None
+    order = np.argsort(costs)
+    return float(np.interp(cost_of_transport, costs[order], [front[i].speed for i in order]))
+
+
+def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
+    """The thesis controller's (speed, cost of transport) front over ``PARETO_OMEGAS`` on
+    ``PARETO_ENV`` against trained models (each on its own env, which must have the front's
+    dynamics): ``agents/results/pareto_rate.md`` and ``pareto_rate.png``. A model dominates
+    the front where it is faster than the front at its own cost of transport."""
+    from cilia_gym.plotting import subplots
+
+    for model in models:
+        env_id, env_kwargs = resolve_env(str(model), None, None)
+        if env_id != PARETO_ENV or set(env_kwargs) - {"ctrl_cost_weight"}:
+            raise ValueError(f"{model} trained on {env_id} {env_kwargs}, not on {PARETO_ENV}'s dynamics")
+    front = []
+    for omega in PARETO_OMEGAS:
+        _, summary = evaluate_policy_metrics(PARETO_ENV, {}, "thesis", episodes, seed, policy_kwargs={"omega": omega})
+        front.append(ParetoPoint(f"thesis, omega = {omega:g}", summary["forward_speed"]["mean"],
+                                 summary["cost_of_transport"]["mean"]))
+    lines = [f"## The thesis controller's speed / cost-of-transport front against PPO ({PARETO_ENV})", "",
+             f"`python -m agents.study --pareto MODEL ...`: {episodes} episodes of 20 s from seed {seed}, means over "
+             "episodes. A model dominates the front where it is faster than the front at its own cost of transport "
+             "(linear between the front's points, and its top speed beyond the costliest one).", "", "| policy | speed [m/s] | CoT | front's speed at this CoT | dominates |",
+             "|---|---|---|---|---|"]
+    lines += [f"| {point.name} | {point.speed:.3f} | {point.cost_of_transport:.2f} | | |" for point in front]
+    trained = []
+    for model in models:
+        _, summary = evaluate_policy_metrics(None, None, str(model), episodes, seed)
+        point = ParetoPoint(str(model), summary["forward_speed"]["mean"], summary["cost_of_transport"]["mean"])
+        trained.append(point)
+        reference = front_speed(front, point.cost_of_transport)
+        verdict = "cheaper than every thesis gait" if reference is None else ("yes" if point.speed > reference else "no")
+        lines.append(f"| {point.name} | {point.speed:.3f} | {point.cost_of_transport:.2f} | "
+                     f"{'' if reference is None else f'{reference:.3f}'} | {verdict} |")
+        print(lines[-1], flush=True)
+    figure, axes = subplots(1, 1, figsize=(6.5, 4.5))
+    axes.plot([p.cost_of_transport for p in front], [p.speed for p in front], "k.-",
+              label="thesis controller, omega sweep (labels: omega [rad/s])")
+    for point, omega in zip(front, PARETO_OMEGAS):
+        axes.annotate(f"{omega:g}", (point.cost_of_transport, point.speed), textcoords="offset points", xytext=(4, -10),
+                      fontsize=7)
+    for point in trained:
+        path = Path(point.name)
+        run = path.parent.parent if path.parent.name in ("checkpoints", "best") else path.parent
+        label = run.name if run == path.parent else f"{run.name}, {path.stem}"
+        axes.plot(point.cost_of_transport, point.speed, "o", label=label)
+    axes.set_xlabel("cost of transport")
+    axes.set_ylabel("speed [m/s]")
+    axes.grid(alpha=0.3)
+    axes.legend(fontsize=7)
+    axes.set_title(f"speed against cost of transport ({PARETO_ENV}, {episodes} episodes each)", fontsize=9)
+    figure.tight_layout()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    figure.savefig(RESULTS / "pareto_rate.png", dpi=110)
+    text = "\n".join(lines) + "\n"
+    (RESULTS / "pareto_rate.md").write_text(text)
+    return text
+
+
 def curve_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
     """The learning curves of ``agents.train`` run directories ``<study>_seed<S>`` of one
     study, finished or not, with the thesis controller's return on the study's env where it
@@ -396,6 +475,8 @@ def main(argv: list[str] | None = None) -> None:
                         help="copy these agents.train output directories into agents/models/ and stop")
     parser.add_argument("--springs", action="store_true", help="run the spring-stiffness study and stop")
     parser.add_argument("--placements", action="store_true", help="run the leg-placement study and stop")
+    parser.add_argument("--pareto", nargs="*", type=Path, metavar="MODEL",
+                        help="the thesis controller's speed / CoT front against these models, and stop")
     parser.add_argument("--curve", nargs="+", type=Path, metavar="RUN_DIR",
                         help="draw the learning curves of agents.train runs of one study (finished or not) and stop")
     args = parser.parse_args(argv)
@@ -406,6 +487,12 @@ def main(argv: list[str] | None = None) -> None:
         return
     if args.placements:
         print(placement_study(args.episodes, args.seed))
+        return
+    if args.pareto is not None:
+        try:
+            print(pareto_study(args.pareto, args.episodes, args.seed))
+        except ValueError as error:
+            parser.error(f"--pareto: {error}")
         return
     if args.curve:
         try:

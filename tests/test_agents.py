@@ -469,3 +469,20 @@ def test_curve_study_names_a_directory_that_is_no_run(tmp_path):
         study.curve_study([tmp_path / "v1_ppo_full_rate_seed3"], 1, 0)
     with pytest.raises(ValueError, match="runs of one study"):
         study.curve_study([tmp_path / "v1_ppo_full_rate_seed3", tmp_path / "v2_ppo_full_rate_seed0"], 1, 0)
+
+
+def test_the_thesis_front_is_linear_between_its_points_and_flat_beyond_them():
+    front = [study.ParetoPoint("fast", 0.75, 1.06), study.ParetoPoint("slow", 0.1, 0.4),
+             study.ParetoPoint("thesis", 0.4, 0.65)]
+    assert study.front_speed(front, 0.65) == pytest.approx(0.4)
+    assert study.front_speed(front, 0.855) == pytest.approx(0.575)
+    assert study.front_speed(front, 2.0) == pytest.approx(0.75)  # more cost buys no more speed
+    assert study.front_speed(front, 0.3) is None  # cheaper than every point of the front
+
+
+def test_pareto_study_refuses_a_model_of_other_dynamics(tmp_path):
+    model = tmp_path / "model.zip"
+    model.write_bytes(b"")
+    (tmp_path / "env.json").write_text(json.dumps({"env_id": "CiliaBotShear-v2", "env_kwargs": {}}))
+    with pytest.raises(ValueError, match="not on CiliaBotRate-v2's dynamics"):
+        study.pareto_study([model], episodes=1, seed=0)
