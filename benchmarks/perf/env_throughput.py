@@ -1,7 +1,7 @@
 """Env steps per second: single envs (with the solver / Python split), the native vector env
 at K robots, and SB3's SubprocVecEnv with 2 workers as the baseline of a 2-core machine.
 
-    python -m benchmarks.perf.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64] [--parts single,batched,python]
+    python -m benchmarks.perf.env_throughput [--steps 200] [--repeats 3] [--counts 1,4,16,64] [--parts single,batched,python,model] [--model PATH]
 
 Random actions (uniform in [-1, 1], seeded) at the full scale of the registered default;
 medians over ``--repeats`` runs, each started with reset(seed=0) after a warm-up step (the
@@ -11,7 +11,8 @@ numba cache load is not timed). "solver" is the time inside the step kernel
 ``env.step`` (the action, the benchmark loop, resets). Episode ends are reset and counted. The parallel speed-up of the native vector env is measured on the
 same K robots (same trajectories) with one numba thread and with all cores. The ``python``
 part splits the Python per env step into the Python code itself (the kernel stubbed) and
-the cache refills after a real kernel call (see :class:`KernelTimer`). Result:
+the cache refills after a real kernel call (see :class:`KernelTimer`). The ``model`` part
+gives single-env rows under trained models' actions (``--model PATH``, on the model's env). Result:
 ``benchmarks/results/env_throughput.md`` (``env_throughput_<parts>.md`` for other parts).
 """
 
@@ -79,12 +80,20 @@ class KernelTimer:
 
 
 def single_run(env_id: str, policy_name: str, kwargs: dict, steps: int) -> dict:
+    """``policy_name``: "random", "thesis" or a trained model's path (deterministic actions)."""
     env = gym.make(env_id, **kwargs)
     rng = np.random.default_rng(0)
-    policy = ThesisPolicy(env) if policy_name == "thesis" else None
+    if policy_name == "thesis":
+        policy = ThesisPolicy(env)
+    elif policy_name == "random":
+        policy = None
+    else:
+        from agents.evaluate import load_policy
+
+        policy = load_policy(policy_name, env, env_id, kwargs, 0)
 
     def act(obs):
-        return policy.predict(obs)[0] if policy else rng.uniform(-1.0, 1.0, env.action_space.shape)
+        return policy.predict(obs, deterministic=True)[0] if policy else rng.uniform(-1.0, 1.0, env.action_space.shape)
 
     obs, _ = env.reset(seed=0)
     env.step(act(obs))
@@ -193,14 +202,26 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--counts", default="1,4,16,64", help="robots per native vector env")
-    parser.add_argument("--parts", default="single,batched", help="of single, batched, python")
+    parser.add_argument("--parts", default="single,batched", help="of single, batched, python, model")
+    parser.add_argument("--model", action="append", default=[],
+                        help="for --parts model: a single-env row under this trained model's deterministic actions, "
+                             "on its env (repeatable)")
     args = parser.parse_args()
     if args.repeats < 3:
         parser.error("--repeats: at least 3 runs are needed for a median")
     info = announce_machine()
     parts = args.parts.split(",")
     single_rows, vector_rows, lines = [], [], []
-    for env_id, policy, kwargs in SINGLE if "single" in parts else []:
+    rows = list(SINGLE) if "single" in parts else []
+    if "model" in parts:
+        from agents.evaluate import resolve_env
+
+        if not args.model:
+            parser.error("--parts model: name the trained models with --model PATH")
+        for model in args.model:
+            env_id, env_kwargs = resolve_env(model, None, None)
+            rows.append((env_id, model, env_kwargs))
+    for env_id, policy, kwargs in rows:
         runs = [single_run(env_id, policy, kwargs, args.steps) for _ in range(args.repeats)]
         row = {"env": env_id, "policy": policy, "kwargs": str(kwargs) if kwargs else "",
                **{key: statistics.median(r[key] for r in runs) for key in runs[0]}}
