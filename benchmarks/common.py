@@ -206,10 +206,8 @@ def machine_info() -> dict[str, str]:
                 break
     except OSError:
         pass
-    try:
-        nproc = subprocess.run(["nproc"], capture_output=True, text=True).stdout.strip()
-    except OSError:
-        nproc = str(os.cpu_count())
+    # the CPUs this process may run on (`nproc` itself would report OMP_NUM_THREADS if set)
+    nproc = str(len(os.sched_getaffinity(0)))
     return {
         "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC"),
         "nproc": nproc,
