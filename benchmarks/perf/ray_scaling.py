@@ -1,7 +1,7 @@
 """RLlib on this machine against the bare env and SB3, and a scaling model for a cluster (issue: scale-out on Ray).
 
     .venv-ray/bin/python -m benchmarks.perf.ray_scaling [--study v2_ppo_full_rate] [--envs 16]
-        [--iterations 3] [--cluster-cpus 8 64 256]
+        [--iterations 3] [--repeats 3] [--cluster-cpus 8 64 256]
 
 Run it in the Ray venv (``make test-ray`` builds it), on an otherwise idle machine. Every
 process runs one numba thread, so that one env runner is one core. It measures, on a local
@@ -109,6 +109,12 @@ def model_steps_per_s(cpus: int, runner_rate: float, learner_s: float, steps_per
     return batch / (batch / (runners * runner_rate) + learner_s * runners)
 
 
+def median_row(rows: list[dict]) -> dict:
+    """Each field's median over repeated runs (None where a run had no value)."""
+    return {key: None if any(row[key] is None for row in rows) else float(np.median([row[key] for row in rows]))
+            for key in rows[0]}
+
+
 def main() -> None:
     from agents.train import load_hyperparams
 
@@ -116,28 +122,30 @@ def main() -> None:
     parser.add_argument("--study", default="v2_ppo_full_rate")
     parser.add_argument("--envs", type=int, default=16, help="robots in all, split over the env runners")
     parser.add_argument("--iterations", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=3, help="runs of each measurement; the tables give medians")
     parser.add_argument("--cluster-cpus", type=int, nargs="+", default=[8, 64, 256])
     args = parser.parse_args()
     info = announce_machine()
     hp = load_hyperparams(CONFIG, args.study)
     lines = [f"Study `{args.study}` (`{hp.env_id}`), {args.envs} robots, local Ray with all cores, one numba "
              f"thread per process; {args.iterations} PPO iterations per row, the first one not counted in the "
-             "rates.", ""]
-    bare = bare_env_steps_per_s(hp.env_id, hp.env_kwargs, args.envs, 100)
+             f"rates; every number the median of {args.repeats} runs.", ""]
+    bare = float(np.median([bare_env_steps_per_s(hp.env_id, hp.env_kwargs, args.envs, 100)
+                            for _ in range(args.repeats)]))
     lines += [f"Bare native vector env, {args.envs} robots, random actions: {bare:.0f} env steps/s.", "",
               "| env runners R | robots per runner K | ray.init [s] | build [s] | env steps per iteration "
               "| iteration [s] | env steps/s | sampling timer [s] | learner timer [s] |",
               "|---|---|---|---|---|---|---|---|---|"]
     results = {}
     for runners in (1, 2):
-        row = rllib_runs(hp, runners, args.envs, args.iterations)
+        row = median_row([rllib_runs(hp, runners, args.envs, args.iterations) for _ in range(args.repeats)])
         results[runners] = row
         lines.append(f"| {runners} | {args.envs // runners} | {row['ray_init_s']:.1f} | {row['build_s']:.1f} "
                      f"| {row['steps_per_iteration']:.0f} | {row['iteration_s']:.1f} | {row['steps_per_s']:.0f} "
                      f"| {seconds(row['sampling_s'])} | {seconds(row['learner_s'])} |")
         print(lines[-1], flush=True)
     total = int(results[1]["steps_per_iteration"] * args.iterations)
-    sb3 = sb3_steps_per_s(hp, args.envs, total)
+    sb3 = float(np.median([sb3_steps_per_s(hp, args.envs, total) for _ in range(args.repeats)]))
     one = results[1]
     lines += ["", f"SB3 PPO on the batched env, {args.envs} robots, {total} env steps: {sb3:.0f} env steps/s "
               f"(RLlib with 1 runner: {one['steps_per_s']:.0f}, with 2: {results[2]['steps_per_s']:.0f}).", ""]
