@@ -33,6 +33,7 @@ import yaml
 
 from .evaluate import evaluate_policy_metrics, resolve_env
 from .metrics import circular_mean_deg, circular_spread_deg
+from .train import git_commit
 
 ROOT = Path(__file__).resolve().parent
 MODELS, RESULTS = ROOT / "models", ROOT / "results"
@@ -253,7 +254,8 @@ def run_study(study: str, episodes: int, seed: int) -> str:
     RESULTS.mkdir(parents=True, exist_ok=True)
     header = "| policy | " + " | ".join(label for _, label, _ in COLUMNS) + " | ended early | training |"
     lines = [f"## {study}: {definition.question}", "", f"`{env_id}` with {env_kwargs or 'default kwargs'}, "
-             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
+             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "",
+             provenance(f"--springs --episodes {episodes} --seed {seed}"), "", header,
              "|" + "---|" * (len(COLUMNS) + 3)]
 
     def add_row(name: str, summary: dict[str, Any], training: str = "") -> None:
@@ -304,6 +306,14 @@ SPRING_CASES = [(k, stiffness) for k in (3, 5, 9) for stiffness in (50.0, 500.0,
 SPRING_ENV = "CiliaBotRate-v0"
 
 
+def provenance(arguments: str) -> str:
+    """The line that says which command wrote a study table, when, and from which commit."""
+    import datetime
+
+    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    return f"Written by `python -m agents.study {arguments}` on {now} at commit {git_commit()}."
+
+
 def spring_study(episodes: int, seed: int) -> str:
     """The thesis controller (rate mode) on k evenly spaced legs, the others passive, with
     both basal spring constants (leg-leg alpha, leg-body beta; thesis 500 N/m) scaled
@@ -311,7 +321,8 @@ def spring_study(episodes: int, seed: int) -> str:
     header = "| actuated legs | alpha = beta [N/m] | " + " | ".join(label for _, label, _ in COLUMNS) + " | ended early |"
     lines = ["## Basal spring stiffness: the thesis controller on k of 9 legs", "",
              f"`{SPRING_ENV}` with `actuated_legs` = k and `config_overrides` = {{springs.alpha, springs.beta}}, "
-             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
+             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "",
+             provenance(f"--springs --episodes {episodes} --seed {seed}"), "", header,
              "|" + "---|" * (len(COLUMNS) + 3)]
     for legs, stiffness in SPRING_CASES:
         env_kwargs = {"actuated_legs": legs, "config_overrides": {"springs.alpha": stiffness, "springs.beta": stiffness}}
@@ -344,7 +355,8 @@ def placement_study(episodes: int, seed: int) -> str:
     header = "| k | placement | legs | " + " | ".join(label for _, label, _ in PLACEMENT_COLUMNS) + " | ended early |"
     lines = [f"## Which legs to actuate: the thesis controller on k of 9 legs ({PLACEMENT_ENV})", "",
              f"`{PLACEMENT_ENV}` with `actuated_legs` = the listed legs (1 = rearmost), the others passive, "
-             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "", header,
+             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "",
+             provenance(f"--placements --episodes {episodes} --seed {seed}"), "", header,
              "|" + "---|" * (len(PLACEMENT_COLUMNS) + 4)]
     for k, places in PLACEMENTS.items():
         for place, legs in places.items():
@@ -399,7 +411,8 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
         front.append(ParetoPoint(f"thesis, omega = {omega:g}", summary["forward_speed"]["mean"],
                                  summary["cost_of_transport"]["mean"]))
     lines = [f"## The thesis controller's speed / cost-of-transport front against PPO ({PARETO_ENV})", "",
-             f"`python -m agents.study --pareto MODEL ...`: {episodes} episodes of 20 s from seed {seed}, means over "
+             provenance(f"--pareto {' '.join(str(model) for model in models)} --episodes {episodes} --seed {seed}"), "",
+             f"{episodes} episodes of 20 s from seed {seed}, means over "
              "episodes. A model dominates the front where it is faster than the front at its own cost of transport "
              "(linear between the front's points, and its top speed beyond the costliest one).", "", "| policy | speed [m/s] | CoT | front's speed at this CoT | dominates |",
              "|---|---|---|---|---|"]
