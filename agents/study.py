@@ -6,6 +6,7 @@
     python -m agents.study --placements # thesis controller on k = 1, 2, 3 legs at different places
     python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0 [...]   # runs' curves, also unfinished
     python -m agents.study --pareto [MODEL ...]   # the thesis controller's speed / CoT front against models
+    python -m agents.study --updates RUN_DIR [...]  # PPO's update sizes (KL, clip fraction, std) along runs
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -113,6 +114,20 @@ def common_evaluations(curves: list[Curve]) -> tuple[np.ndarray, np.ndarray]:
     return steps, np.array([np.interp(steps, curve.timesteps, curve.returns) for curve in curves])
 
 
+def progress_segments(directory: Path) -> list[tuple[int, list[dict[str, str]]]]:
+    """SB3's progress-log rows of a run, one segment per training process in the order they
+    ran: (the timestep it resumed at, 0 for the first; its rows). A collected run keeps them
+    as ``progress.csv`` and ``progress_resumed_at_<N>.csv``, an ``agents.train`` directory
+    as ``logs/progress.csv`` and ``logs_resumed_at_<N>/progress.csv``."""
+    segments = []
+    for path in [*directory.glob("progress*.csv"), *directory.glob("logs*/progress.csv")]:
+        label = path.stem if path.parent == directory else path.parent.name
+        start = int(label.rsplit("_", 1)[1]) if "_resumed_at_" in label else 0
+        with path.open() as handle:
+            segments.append((start, list(csv.DictReader(handle))))
+    return sorted(segments, key=lambda segment: segment[0])
+
+
 def wall_clock_hours(directory: Path, timesteps: np.ndarray) -> np.ndarray:
     """Training wall-clock hours of a collected run when it reached ``timesteps``.
 
@@ -124,16 +139,11 @@ def wall_clock_hours(directory: Path, timesteps: np.ndarray) -> np.ndarray:
     (the runs collected before logs were kept): linear in the total of
     ``train_summary.json``."""
     segments = []
-    # a collected run's progress*.csv, or an agents.train directory's logs*/progress.csv
-    for path in [*directory.glob("progress*.csv"), *directory.glob("logs*/progress.csv")]:
-        label = path.stem if path.parent == directory else path.parent.name
-        start = int(label.rsplit("_", 1)[1]) if "_resumed_at_" in label else 0
-        with path.open() as handle:
-            rows = [row for row in csv.DictReader(handle) if row.get("time/time_elapsed")]
+    for start, rows in progress_segments(directory):
+        rows = [row for row in rows if row.get("time/time_elapsed")]
         steps = np.array([float(row["time/total_timesteps"]) for row in rows])
         seconds = np.array([float(row["time/time_elapsed"]) for row in rows])
         segments.append((start, steps, seconds))
-    segments.sort(key=lambda segment: segment[0])
     if not segments or segments[0][0] != 0:
         summary = json.loads((directory / "train_summary.json").read_text())
         return timesteps * summary["wall_clock_seconds"] / summary["num_timesteps"] / 3600.0
@@ -479,6 +489,82 @@ def curve_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
     return f"{figure}\n{mean_curve_text(curves)}"
 
 
+class UpdateStatistics(NamedTuple):
+    """SB3 PPO's ``train/*`` statistics of one run at each update, over the run that went
+    straight through (a resumed segment replaces the rows past its start)."""
+
+    name: str
+    timesteps: np.ndarray
+    approx_kl: np.ndarray  # mean approximate KL divergence of the update's minibatches
+    clip_fraction: np.ndarray  # fraction of samples whose probability ratio was clipped
+    std: np.ndarray  # mean action std (gSDE: of its noise weights)
+
+
+UPDATE_KEYS = {"approx_kl": "train/approx_kl", "clip_fraction": "train/clip_fraction", "std": "train/std"}
+
+
+def update_statistics(directory: Path) -> UpdateStatistics:
+    """The :class:`UpdateStatistics` of a run directory; ValueError without progress logs."""
+    rows: list[dict[str, str]] = []
+    for start, segment in progress_segments(directory):
+        rows = [row for row in rows if float(row["time/total_timesteps"]) <= start] + segment
+    rows = [row for row in rows if all(row.get(key) for key in UPDATE_KEYS.values())]
+    if not rows:
+        raise ValueError(f"no PPO update statistics (SB3 progress logs) in {directory}")
+    column = lambda key: np.array([float(row[key]) for row in rows])  # noqa: E731
+    return UpdateStatistics(directory.name, column("time/total_timesteps"),
+                            **{name: column(key) for name, key in UPDATE_KEYS.items()})
+
+
+def windowed_medians(timesteps: np.ndarray, values: np.ndarray, window: float) -> list[tuple[float, float]]:
+    """(window end, median of ``values`` in it) over consecutive windows of ``window`` timesteps."""
+    ends = np.arange(window, timesteps[-1] + window, window)
+    return [(end, float(np.median(values[(timesteps > end - window) & (timesteps <= end)])))
+            for end in ends if np.any((timesteps > end - window) & (timesteps <= end))]
+
+
+def updates_study(run_dirs: list[Path], window: float = 2e5) -> str:
+    """How large PPO's updates were along each run: approximate KL divergence, clip
+    fraction and action std against timesteps, with the evaluation return, for runs of any
+    studies. ``agents/results/<studies>_updates.png`` and ``.md`` (medians per ``window``
+    timesteps). ValueError for a directory without progress logs."""
+    from cilia_gym.plotting import subplots
+
+    statistics = [update_statistics(run_dir) for run_dir in run_dirs]
+    curves = {curve.name: curve for curve in load_curves(run_dirs)}
+    studies = list(dict.fromkeys(re.sub(r"_seed\d+$", "", run_dir.name) for run_dir in run_dirs))
+    name = "_vs_".join(studies) + "_updates"
+    figure, axes = subplots(1, 4, figsize=(16.0, 4.0))
+    for run in statistics:
+        line, = axes[0].semilogy(run.timesteps, run.approx_kl, lw=0.8, label=run.name)
+        axes[1].plot(run.timesteps, run.clip_fraction, lw=0.8, color=line.get_color())
+        axes[2].semilogy(run.timesteps, run.std, lw=1, color=line.get_color())
+        if run.name in curves:
+            axes[3].plot(curves[run.name].timesteps, curves[run.name].returns, lw=1, color=line.get_color())
+    labels = ("approximate KL per update", "clip fraction", "train/std", "evaluation return")
+    for axis, label in zip(axes, labels):
+        axis.set_xlabel("training timesteps")
+        axis.set_title(label, fontsize=9)
+        axis.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    figure.tight_layout()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    figure.savefig(RESULTS / f"{name}.png", dpi=100)
+    lines = [f"# PPO update sizes: {', '.join(studies)}", "",
+             provenance("--updates " + " ".join(str(run_dir) for run_dir in run_dirs)), "",
+             f"Medians over the updates in each window of {window:,.0f} timesteps (SB3 progress logs); "
+             f"figure `{name}.png`.", "",
+             "| run | window end | approx KL | clip fraction | std |", "|---|---|---|---|---|"]
+    for run in statistics:
+        columns = [windowed_medians(run.timesteps, values, window)
+                   for values in (run.approx_kl, run.clip_fraction, run.std)]
+        for (end, kl), (_, clipped), (_, std) in zip(*columns):
+            lines.append(f"| {run.name} | {end:,.0f} | {kl:.3f} | {clipped:.2f} | {std:.3f} |")
+    text = "\n".join(lines) + "\n"
+    (RESULTS / f"{name}.md").write_text(text)
+    return text
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.study", description=__doc__.split("\n")[0])
     parser.add_argument("--study", action="append", choices=sorted(STUDIES), help="default: all")
@@ -492,6 +578,8 @@ def main(argv: list[str] | None = None) -> None:
                         help="the thesis controller's speed / CoT front against these models, and stop")
     parser.add_argument("--curve", nargs="+", type=Path, metavar="RUN_DIR",
                         help="draw the learning curves of agents.train runs of one study (finished or not) and stop")
+    parser.add_argument("--updates", nargs="+", type=Path, metavar="RUN_DIR",
+                        help="PPO's update sizes (approximate KL, clip fraction, std) along runs, and stop")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes: expected >= 1, got {args.episodes}")
@@ -512,6 +600,12 @@ def main(argv: list[str] | None = None) -> None:
             print(curve_study(args.curve, args.episodes, args.seed))
         except ValueError as error:
             parser.error(f"--curve: {error}")
+        return
+    if args.updates:
+        try:
+            print(updates_study(args.updates))
+        except ValueError as error:
+            parser.error(f"--updates: {error}")
         return
     if args.collect:
         for run_dir in args.collect:

@@ -126,6 +126,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         **{"v2" + name[2:]: (env_id[:-1] + "2", actions) for name, (env_id, actions) in v1.items()},
         # and with gSDE
         **{"v2" + name[2:] + "_sde": (env_id[:-1] + "2", actions) for name, (env_id, actions) in v1.items()},
+        "v2_ppo_full_rate_sde_kl": ("CiliaBotRate-v2", 9),
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
@@ -141,7 +142,8 @@ def test_agent_configs_build_the_intended_ppo_models():
         n_envs = 16 if name.startswith(("v1_", "v2_")) else 2
         assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (n_envs, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
-        assert model.use_sde == name.endswith("_sde"), name
+        assert model.use_sde == ("_sde" in name), name
+        assert model.target_kl == (0.05 if name.endswith("_kl") else None), name
         assert np.allclose(model.policy.log_std.detach().numpy(), -2.0 if model.use_sde else -1.0)
         assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
         env.close()
@@ -397,6 +399,21 @@ def test_wall_clock_of_a_resumed_run_is_that_of_a_run_that_went_straight_through
     (tmp_path / "progress_resumed_at_4096.csv").write_text(header + "3,6144,5,0.4\n4,8192,10,0.3\n")
     hours = study.wall_clock_hours(tmp_path, np.array([2048, 4096, 6144, 8192]))
     np.testing.assert_allclose(3600 * hours, [10, 20, 25, 30])
+
+
+def test_update_statistics_follow_the_run_that_went_straight_through(tmp_path):
+    header = "time/total_timesteps,train/approx_kl,train/clip_fraction,train/std\n"
+    (tmp_path / "logs").mkdir()
+    # the first row has no update yet; the rows past 4096 were lost work of a stopped process
+    (tmp_path / "logs" / "progress.csv").write_text(header + "2048,,,\n4096,0.01,0.1,0.5\n6144,0.9,0.9,0.9\n")
+    (tmp_path / "logs_resumed_at_4096").mkdir()
+    (tmp_path / "logs_resumed_at_4096" / "progress.csv").write_text(header + "6144,0.02,0.2,0.4\n8192,0.04,0.3,0.3\n")
+    run = study.update_statistics(tmp_path)
+    assert run.timesteps.tolist() == [4096, 6144, 8192]
+    assert run.approx_kl.tolist() == [0.01, 0.02, 0.04] and run.std.tolist() == [0.5, 0.4, 0.3]
+    assert study.windowed_medians(run.timesteps, run.clip_fraction, 4096) == [(4096, 0.1), (8192, 0.25)]
+    with pytest.raises(ValueError, match="no PPO update statistics"):
+        study.update_statistics(tmp_path / "missing")
 
 
 def test_study_collect_copies_what_evaluation_needs(tmp_path):

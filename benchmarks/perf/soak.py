@@ -15,7 +15,8 @@ env recorded in ``benchmarks/results/soak_<env>.json`` (new seed, same env and r
 instead of starting anew. Each chunk starts from fresh resets; an episode a chunk ends
 mid-way is counted in no row of episode ends. The ledger and the report
 ``benchmarks/results/soak_<env>.md`` are rewritten every ``--report-every`` seconds and at
-the end, so an interrupted chunk keeps its counts so far.
+the end, and when the chunk is stopped (Ctrl-C, SIGTERM), so an interrupted chunk keeps its
+counts so far.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from __future__ import annotations
 import argparse
 import collections
 import json
+import signal
 import time
 
 import gymnasium as gym
@@ -32,6 +34,11 @@ import cilia_gym  # noqa: F401  (registers the environments)
 from agents.train import git_commit
 
 from ..common import RESULTS, announce_machine, log, write_report
+
+
+def stop_on_signal(signum, frame):
+    """SIGTERM (a stopped job) ends the chunk as Ctrl-C does, with its counts recorded."""
+    raise KeyboardInterrupt
 
 
 def ledger_path(env_id: str):
@@ -112,20 +119,27 @@ def main() -> None:
                      integrator_steps=int(vec.unwrapped.solver_stats.steps), ends=dict(ends), finished=finished)
         report(args, info, ledger)
 
-    while chunk["steps"] < remaining:
-        obs, rewards, terminated, truncated, infos = vec.step(rng.uniform(-1.0, 1.0, vec.action_space.shape))
-        chunk["steps"] += ledger["num_envs"]
-        if first_step_end is None:
-            first_step_end = time.perf_counter()
-        chunk["non_finite"] += int(np.count_nonzero(~np.isfinite(obs).all(axis=1))
-                                   + np.count_nonzero(~np.isfinite(rewards)))
-        if "final_info" in infos:
-            for reason in infos["termination_reason"][infos["_termination_reason"]]:
-                ends[str(reason).split(" at t = ")[0]] += 1
-        if time.perf_counter() - last_report > args.report_every:
+    signal.signal(signal.SIGTERM, stop_on_signal)
+    try:
+        while chunk["steps"] < remaining:
+            obs, rewards, terminated, truncated, infos = vec.step(rng.uniform(-1.0, 1.0, vec.action_space.shape))
+            chunk["steps"] += ledger["num_envs"]
+            if first_step_end is None:
+                first_step_end = time.perf_counter()
+            chunk["non_finite"] += int(np.count_nonzero(~np.isfinite(obs).all(axis=1))
+                                       + np.count_nonzero(~np.isfinite(rewards)))
+            if "final_info" in infos:
+                for reason in infos["termination_reason"][infos["_termination_reason"]]:
+                    ends[str(reason).split(" at t = ")[0]] += 1
+            if time.perf_counter() - last_report > args.report_every:
+                record(False)
+                log(f"{chunk['steps']} steps in this chunk, {chunk['non_finite']} non-finite, ends {dict(ends)}")
+                last_report = time.perf_counter()
+    except KeyboardInterrupt:
+        if first_step_end is not None:
             record(False)
-            log(f"{chunk['steps']} steps in this chunk, {chunk['non_finite']} non-finite, ends {dict(ends)}")
-            last_report = time.perf_counter()
+        raise SystemExit(f"stopped after {chunk['steps']} env steps of this chunk; its counts are in "
+                         f"{ledger_path(args.env)}, go on with --continue")
     record(True)
     log(f"chunk done: {chunk['steps']} steps, {chunk['non_finite']} non-finite, ends {dict(ends)}")
 

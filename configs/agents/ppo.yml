@@ -88,6 +88,15 @@ v2_ppo_full_rate_sde:
   env: CiliaBotRate-v2
   description: as v2_ppo_full_rate, with gSDE exploration whose noise is resampled every 40 control steps (2 s)
 
+# both gSDE seeds' updates grew as their std shrank, to approximate KL 0.4-0.5 and clip
+# fraction 0.8 at 1e6 (agents/results/v2_ppo_full_rate_sde_vs_v2_ppo_full_rate_updates.md);
+# SB3's target_kl ends an update's epochs once the KL passes 1.5 x target_kl
+v2_ppo_full_rate_sde_kl:
+  <<: *v2_sde
+  env: CiliaBotRate-v2
+  target_kl: 0.05
+  description: as v2_ppo_full_rate_sde, with each update's epochs stopped once its approximate KL passes 0.075
+
 v2_ppo_full_moment:
   <<: *v1
   env: CiliaBot-v2
