@@ -29,7 +29,7 @@ test-ray:
 	test -x $(RAY_VENV)/bin/python || $(PYTHON) -m venv $(RAY_VENV)
 	$(RAY_VENV)/bin/python -m pip install --quiet --upgrade pip
 	$(RAY_VENV)/bin/python -m pip install --quiet -e ".[test,ray]"
-	$(RAY_VENV)/bin/python -m pytest -q -rs tests/envs/test_rllib.py tests/envs/test_vector.py tests/test_rllib_train.py tests/test_tune.py
+	$(RAY_VENV)/bin/python -m pytest -q -rs tests/envs/test_rllib.py tests/envs/test_vector.py tests/agents/test_rllib_train.py tests/agents/test_tune.py
 
 bench: $(STAMP)
 	$(PY) -m benchmarks perf

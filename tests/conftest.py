@@ -2,17 +2,17 @@
 
 ``tests/`` mirrors the packages: ``tests/test_<module>.py`` holds the tests of
 ``cilia_gym/<module>.py``, ``tests/physics/test_<module>.py`` those of
-``cilia_gym/physics/<module>.py`` and ``tests/envs/test_<module>.py`` those of
-``cilia_gym/envs/<module>.py``. A test sits with the module whose function or class it
+``cilia_gym/physics/<module>.py``, ``tests/envs/test_<module>.py`` those of
+``cilia_gym/envs/<module>.py`` and ``tests/agents/test_<module>.py`` those of
+``agents/<module>.py``. A test sits with the module whose function or class it
 exercises and asserts on (``test_system.py``: the robot's equations in ``system.py``;
 ``test_scene.py``: the scenes ``build_scene`` composes, their geometry and initial state);
-a typed error for bad input sits with the module that checks that input. Two files are
+a typed error for bad input sits with the module that checks that input. One file is
 not named after a module:
 
 * ``test_stability.py``: stiff and extreme cases of the whole simulator, the fast cases of
   ``benchmarks/validation/stability.py`` run through its ``run_case``; each needs scene,
   equations, contact and integrator together, so no single module owns them.
-* ``test_agents.py``: the ``agents`` package.
 
 ``physics/springs.py`` has no file of its own: the signs of its spring force are checked by
 ``physics/test_contact.py::test_component_signs``, together with those of the contact and

@@ -139,7 +139,7 @@ def main() -> None:
         if first_step_end is not None:
             record(False)
         raise SystemExit(f"stopped after {chunk['steps']} env steps of this chunk; its counts are in "
-                         f"{ledger_path(args.env)}, go on with --continue")
+                         f"{ledger_path(args.env)}, go on with --continue") from None
     record(True)
     log(f"chunk done: {chunk['steps']} steps, {chunk['non_finite']} non-finite, ends {dict(ends)}")
 

@@ -10,7 +10,7 @@ import yaml
 
 from agents import evaluate, rllib_train, study, train
 
-AGENT_CONFIG = Path(__file__).resolve().parents[1] / "configs" / "agents" / "ppo.yml"
+AGENT_CONFIG = study.CONFIG
 TINY = {"env": "CiliaBotRate-v2", "policy": "MlpPolicy", "normalize": True, "n_timesteps": 128, "n_envs": 4,
         "n_steps": 16, "batch_size": 32, "n_epochs": 2, "learning_rate": 3e-4,
         "policy_kwargs": "dict(log_std_init=-1, net_arch=dict(pi=[32, 32], vf=[32, 32]))",
@@ -31,7 +31,7 @@ def test_every_vector_env_study_maps_onto_rllib_except_gsde_which_is_refused_by_
     for name in names:
         hp = train.load_hyperparams(AGENT_CONFIG, name)
         if hp.model_kwargs.get("use_sde"):
-            with pytest.raises(ValueError, match="sde_sample_freq, use_sde have no RLlib mapping"):
+            with pytest.raises(ValueError, match="sde_sample_freq, (target_kl, )?use_sde have no RLlib mapping"):
                 rllib_train._refuse_unmapped(hp)
         else:
             rllib_train._refuse_unmapped(hp)  # raises if not

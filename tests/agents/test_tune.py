@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from agents import tune
-from tests.test_rllib_train import write_study
+from tests.agents.test_rllib_train import write_study
 
 
 def test_grid_values_are_yaml_scalars_and_dotted_keys_reach_into_the_entry():

@@ -1,0 +1,144 @@
+"""agents/study.py: learning curves, update statistics, collected runs, placements and the Pareto front."""
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents import study
+
+
+def test_thesis_rows_run_where_the_thesis_controller_is_defined():
+    assert study.thesis_envs("CiliaBotRate-v1", {"actuated_legs": 3}) == (("CiliaBotRate-v1", {"actuated_legs": 3}),)
+    assert study.thesis_envs("CiliaBotReduced-v1", {}) == (("CiliaBotReduced-v1", {}),
+                                                          ("CiliaBotRate-v1", {"actuated_legs": 3}))
+    assert study.thesis_envs("CiliaBotShear-v0", {}) == (("CiliaBotRate-v0", {}),)
+
+
+def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
+    directories = []
+    for seed in range(2):
+        directory = tmp_path / f"ppo_full_rate_seed{seed}"
+        directory.mkdir()
+        np.savez(directory / "evaluations.npz", timesteps=np.array([1000, 2000, 3000]),
+                 results=np.array([[1.0, 1.2], [2.0, 2.1], [3.0 + seed, 3.1]]))
+        (directory / "train_summary.json").write_text(json.dumps({"num_timesteps": 3000, "wall_clock_seconds": 360.0}))
+        directories.append(directory)
+    curves = study.load_curves(directories)
+    out = study.learning_curves("ppo_full_rate", curves, tmp_path / "curves.png", thesis_return=159.0)
+    assert out is not None and out.stat().st_size > 10_000
+    assert study.load_curves([tmp_path / "missing"]) == []
+    assert study.learning_curves("ppo_full_rate", [], tmp_path / "none.png") is None
+    # seed means 1.1, 2.05, 3.05 and 1.1, 2.05, 3.55: over seeds 1.1, 2.05, 3.3
+    assert study.mean_curve_text(curves).endswith("1000: 1.1, 2000: 2.0, 3000: 3.3.")
+    np.testing.assert_allclose(curves[0].hours, [1 / 30, 2 / 30, 0.1])  # no progress logs: linear in the total
+
+
+def test_curve_of_an_unfinished_resumed_run_joins_its_evaluation_files(tmp_path):
+    (tmp_path / "eval").mkdir()
+    # the first segment evaluated at 100 and 200 and was resumed from its 100-step checkpoint
+    np.savez(tmp_path / "eval" / "evaluations_until_100.npz", timesteps=np.array([100, 200]),
+             results=np.array([[1.0], [9.0]]))
+    np.savez(tmp_path / "eval" / "evaluations.npz", timesteps=np.array([200, 300]), results=np.array([[2.0], [3.0]]))
+    (tmp_path / "train_summary.json").write_text(json.dumps({"num_timesteps": 300, "wall_clock_seconds": 3600.0}))
+    (curve,) = study.load_curves([tmp_path])
+    assert curve.timesteps.tolist() == [100, 200, 300] and curve.returns.tolist() == [1.0, 2.0, 3.0]
+
+
+def test_wall_clock_of_a_resumed_run_is_that_of_a_run_that_went_straight_through(tmp_path):
+    header = "time/iterations,time/total_timesteps,time/time_elapsed,train/loss\n"
+    (tmp_path / "progress.csv").write_text(header + "1,2048,10,\n2,4096,20,0.5\n3,6144,30,0.4\n4,8192,40,0.3\n")
+    # resumed from the 4096-step checkpoint: its clock restarts, the first run's later rows are lost work
+    (tmp_path / "progress_resumed_at_4096.csv").write_text(header + "3,6144,5,0.4\n4,8192,10,0.3\n")
+    hours = study.wall_clock_hours(tmp_path, np.array([2048, 4096, 6144, 8192]))
+    np.testing.assert_allclose(3600 * hours, [10, 20, 25, 30])
+
+
+def test_update_statistics_follow_the_run_that_went_straight_through(tmp_path):
+    header = "time/total_timesteps,train/approx_kl,train/clip_fraction,train/std\n"
+    (tmp_path / "logs").mkdir()
+    # the first row has no update yet; the rows past 4096 were lost work of a stopped process
+    (tmp_path / "logs" / "progress.csv").write_text(header + "2048,,,\n4096,0.01,0.1,0.5\n6144,0.9,0.9,0.9\n")
+    (tmp_path / "logs_resumed_at_4096").mkdir()
+    (tmp_path / "logs_resumed_at_4096" / "progress.csv").write_text(header + "6144,0.02,0.2,0.4\n8192,0.04,0.3,0.3\n")
+    run = study.update_statistics(tmp_path)
+    assert run.timesteps.tolist() == [4096, 6144, 8192]
+    assert run.approx_kl.tolist() == [0.01, 0.02, 0.04] and run.std.tolist() == [0.5, 0.4, 0.3]
+    assert study.windowed_medians(run.timesteps, run.clip_fraction, 4096) == [(4096, 0.1), (8192, 0.25)]
+    with pytest.raises(ValueError, match="no PPO update statistics"):
+        study.update_statistics(tmp_path / "missing")
+
+
+def test_study_collect_copies_what_evaluation_needs(tmp_path):
+    from agents.study import RUN_FILES, collect_run
+
+    run = tmp_path / "runs" / "ppo_full_rate_seed7"
+    (run / "eval").mkdir(parents=True)
+    for name in RUN_FILES:
+        (run / name).write_text(name)
+    for segment in ("logs", "logs_resumed_at_128"):
+        (run / segment).mkdir()
+        (run / segment / "progress.csv").write_text(segment)
+    target = collect_run(run, models=tmp_path / "models")
+    assert sorted(p.name for p in target.iterdir()) == sorted([Path(n).name for n in RUN_FILES]
+                                                              + ["progress.csv", "progress_resumed_at_128.csv"])
+    assert (target / "progress_resumed_at_128.csv").read_text() == "logs_resumed_at_128"
+    assert (target / "evaluations.npz").read_text() == "eval/evaluations.npz"
+    (run / "vecnormalize.pkl").unlink()
+    with pytest.raises(FileNotFoundError, match="vecnormalize.pkl"):
+        collect_run(run, models=tmp_path / "other")
+
+
+def test_study_averages_phase_lags_over_seeds_on_the_circle():
+    from agents.study import mean_over_seeds, spread_over_seeds
+
+    assert abs(abs(mean_over_seeds("mean_lag_deg", [170.0, -170.0])) - 180.0) < 1e-9  # not 0
+    assert spread_over_seeds("mean_lag_deg", [90.0, 90.0]) < 1e-6
+    assert mean_over_seeds("forward_speed", [0.1, 0.3]) == pytest.approx(0.2)
+    assert spread_over_seeds("forward_speed", [0.1, 0.3]) == pytest.approx(0.1)
+
+
+def test_study_mean_curve_uses_the_timesteps_all_seeds_share():
+    from agents.study import Curve, common_evaluations
+
+    coarse = Curve("seed0", np.array([10, 20, 30]), np.array([1.0, 2.0, 3.0]), np.zeros(3))
+    fine = Curve("seed1", np.array([5, 10, 15, 20, 25, 30]), np.array([0.0, 10.0, 0.0, 20.0, 0.0, 30.0]), np.zeros(6))
+    steps, returns = common_evaluations([coarse, fine])
+    assert steps.tolist() == [10, 20, 30]
+    assert returns.tolist() == [[1.0, 2.0, 3.0], [10.0, 20.0, 30.0]]
+
+
+def test_every_leg_placement_actuates_k_distinct_legs():
+    for k, places in study.PLACEMENTS.items():
+        for place, legs in places.items():
+            assert len(set(legs)) == k and all(0 <= leg < 9 for leg in legs), (k, place)
+            env = gym.make(study.PLACEMENT_ENV, actuated_legs=legs)
+            assert env.action_space.shape == (k,) and env.unwrapped.actuated.tolist() == sorted(legs), (k, place)
+
+
+def test_curve_study_names_a_directory_that_is_no_run(tmp_path):
+    with pytest.raises(ValueError, match="not <study>_seed<S>"):
+        study.curve_study([tmp_path / "nonsense"], 1, 0)
+    with pytest.raises(ValueError, match="no evaluations in .*v1_ppo_full_rate_seed3"):
+        study.curve_study([tmp_path / "v1_ppo_full_rate_seed3"], 1, 0)
+    with pytest.raises(ValueError, match="runs of one study"):
+        study.curve_study([tmp_path / "v1_ppo_full_rate_seed3", tmp_path / "v2_ppo_full_rate_seed0"], 1, 0)
+
+
+def test_the_thesis_front_is_linear_between_its_points_and_flat_beyond_them():
+    front = [study.ParetoPoint("fast", 0.75, 1.06), study.ParetoPoint("slow", 0.1, 0.4),
+             study.ParetoPoint("thesis", 0.4, 0.65)]
+    assert study.front_speed(front, 0.65) == pytest.approx(0.4)
+    assert study.front_speed(front, 0.855) == pytest.approx(0.575)
+    assert study.front_speed(front, 2.0) == pytest.approx(0.75)  # more cost buys no more speed
+    assert study.front_speed(front, 0.3) is None  # cheaper than every point of the front
+
+
+def test_pareto_study_refuses_a_model_of_other_dynamics(tmp_path):
+    model = tmp_path / "model.zip"
+    model.write_bytes(b"")
+    (tmp_path / "env.json").write_text(json.dumps({"env_id": "CiliaBotShear-v2", "env_kwargs": {}}))
+    with pytest.raises(ValueError, match="not on CiliaBotRate-v2's dynamics"):
+        study.pareto_study([model], episodes=1, seed=0)
