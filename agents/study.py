@@ -316,12 +316,12 @@ SPRING_CASES = [(k, stiffness) for k in (3, 5, 9) for stiffness in (50.0, 500.0,
 SPRING_ENV = "CiliaBotRate-v0"
 
 
-def provenance(arguments: str) -> str:
-    """The line that says which command wrote a study table, when, and from which commit."""
+def provenance(arguments: str, program: str = "agents.study") -> str:
+    """The line that says which command wrote a results table, when, and from which commit."""
     import datetime
 
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    return f"Written by `python -m agents.study {arguments}` on {now} at commit {git_commit()}."
+    return f"Written by `python -m {program} {arguments}` on {now} at commit {git_commit()}."
 
 
 def spring_study(episodes: int, seed: int) -> str:

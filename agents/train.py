@@ -36,6 +36,7 @@ import json
 import re
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
@@ -223,6 +224,18 @@ class _SaveVecNormalize(BaseCallback):
         return True
 
 
+class _AfterEvaluation(BaseCallback):
+    """Calls ``report(num_timesteps, mean evaluation return)`` after each evaluation (as
+    EvalCallback's callback_after_eval); training stops when it returns False."""
+
+    def __init__(self, report: Callable[[int, float], bool]):
+        super().__init__()
+        self.report = report
+
+    def _on_step(self) -> bool:
+        return bool(self.report(self.num_timesteps, float(self.parent.last_mean_reward)))
+
+
 def _vec_env(hp: Hyperparams, n_envs: int, seed: int, monitor_dir: Path, append: bool) -> VecEnv:
     """The training or evaluation envs: the native batched env (one process, K robots in
     one numba call) for ids that have one, else SB3's vector envs of single envs."""
@@ -310,13 +323,16 @@ def train(
     eval_freq: int = 5000,
     eval_episodes: int = 3,
     checkpoint_freq: int = 10000,
+    after_evaluation: Callable[[int, float], bool] | None = None,
 ) -> TrainResult:
     """Train (or, with ``resume``, continue training) PPO; see the module docstring.
 
     ``timesteps`` (default: the file's ``n_timesteps``) is the run's total: a resumed run
     trains until the model's ``num_timesteps`` reaches it, using the checkpoint's own PPO
     hyperparameters and VecNormalize statistics. ``eval_freq`` and ``checkpoint_freq``
-    count env steps summed over the ``n_envs`` envs.
+    count env steps summed over the ``n_envs`` envs. ``after_evaluation(num_timesteps,
+    mean_return)`` is called after each evaluation; when it returns False, training stops
+    there and the run is saved as it is (a hyperparameter search's pruning).
     """
     hp = config if isinstance(config, Hyperparams) else load_hyperparams(config)
     commit = git_commit()  # the code the run starts with (HEAD may move while it trains)
@@ -383,7 +399,8 @@ def train(
     callbacks = [
         EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_freq // n_envs, 1),
                      deterministic=True, best_model_save_path=str(out_dir / "best"), log_path=str(out_dir / "eval"),
-                     callback_on_new_best=save_best_statistics),
+                     callback_on_new_best=save_best_statistics,
+                     callback_after_eval=None if after_evaluation is None else _AfterEvaluation(after_evaluation)),
         CheckpointCallback(save_freq=max(checkpoint_freq // n_envs, 1), save_path=str(out_dir / "checkpoints"),
                            name_prefix="ppo", save_vecnormalize=True),
     ]
