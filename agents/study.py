@@ -511,9 +511,8 @@ def update_statistics(directory: Path) -> UpdateStatistics:
     rows = [row for row in rows if all(row.get(key) for key in UPDATE_KEYS.values())]
     if not rows:
         raise ValueError(f"no PPO update statistics (SB3 progress logs) in {directory}")
-    column = lambda key: np.array([float(row[key]) for row in rows])  # noqa: E731
-    return UpdateStatistics(directory.name, column("time/total_timesteps"),
-                            **{name: column(key) for name, key in UPDATE_KEYS.items()})
+    columns = {name: np.array([float(row[key]) for row in rows]) for name, key in UPDATE_KEYS.items()}
+    return UpdateStatistics(directory.name, np.array([float(row["time/total_timesteps"]) for row in rows]), **columns)
 
 
 def windowed_medians(timesteps: np.ndarray, values: np.ndarray, window: float) -> list[tuple[float, float]]:
