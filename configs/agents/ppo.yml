@@ -89,7 +89,7 @@ v2_ppo_full_rate_sde:
   description: as v2_ppo_full_rate, with gSDE exploration whose noise is resampled every 40 control steps (2 s)
 
 # both gSDE seeds' updates grew as their std shrank, to approximate KL 0.4-0.5 and clip
-# fraction 0.8 at 1e6 (agents/results/v2_ppo_full_rate_sde_vs_v2_ppo_full_rate_updates.md);
+# fraction 0.8 at 1e6 (agents/results/v2_ppo_full_rate_sde_vs_v2_ppo_full_rate_sde_kl_vs_v2_ppo_full_rate_updates.md);
 # SB3's target_kl ends an update's epochs once the KL passes 1.5 x target_kl
 v2_ppo_full_rate_sde_kl:
   <<: *v2_sde
