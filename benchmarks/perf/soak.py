@@ -25,6 +25,7 @@ import argparse
 import collections
 import json
 import signal
+import threading
 import time
 
 import gymnasium as gym
@@ -34,11 +35,6 @@ import cilia_gym  # noqa: F401  (registers the environments)
 from agents.train import git_commit
 
 from ..common import RESULTS, announce_machine, log, write_report
-
-
-def stop_on_signal(signum, frame):
-    """SIGTERM (a stopped job) ends the chunk as Ctrl-C does, with its counts recorded."""
-    raise KeyboardInterrupt
 
 
 def ledger_path(env_id: str):
@@ -119,27 +115,29 @@ def main() -> None:
                      integrator_steps=int(vec.unwrapped.solver_stats.steps), ends=dict(ends), finished=finished)
         report(args, info, ledger)
 
-    signal.signal(signal.SIGTERM, stop_on_signal)
-    try:
-        while chunk["steps"] < remaining:
-            obs, rewards, terminated, truncated, infos = vec.step(rng.uniform(-1.0, 1.0, vec.action_space.shape))
-            chunk["steps"] += ledger["num_envs"]
-            if first_step_end is None:
-                first_step_end = time.perf_counter()
-            chunk["non_finite"] += int(np.count_nonzero(~np.isfinite(obs).all(axis=1))
-                                       + np.count_nonzero(~np.isfinite(rewards)))
-            if "final_info" in infos:
-                for reason in infos["termination_reason"][infos["_termination_reason"]]:
-                    ends[str(reason).split(" at t = ")[0]] += 1
-            if time.perf_counter() - last_report > args.report_every:
-                record(False)
-                log(f"{chunk['steps']} steps in this chunk, {chunk['non_finite']} non-finite, ends {dict(ends)}")
-                last_report = time.perf_counter()
-    except KeyboardInterrupt:
-        if first_step_end is not None:
+    # Ctrl-C or SIGTERM ends the chunk after the current step: an exception raised inside a
+    # batched step can crash the process (docs/env.md), so the handler only sets a flag
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    while chunk["steps"] < remaining and not stop.is_set():
+        obs, rewards, terminated, truncated, infos = vec.step(rng.uniform(-1.0, 1.0, vec.action_space.shape))
+        chunk["steps"] += ledger["num_envs"]
+        if first_step_end is None:
+            first_step_end = time.perf_counter()
+        chunk["non_finite"] += int(np.count_nonzero(~np.isfinite(obs).all(axis=1))
+                                   + np.count_nonzero(~np.isfinite(rewards)))
+        if "final_info" in infos:
+            for reason in infos["termination_reason"][infos["_termination_reason"]]:
+                ends[str(reason).split(" at t = ")[0]] += 1
+        if time.perf_counter() - last_report > args.report_every:
             record(False)
+            log(f"{chunk['steps']} steps in this chunk, {chunk['non_finite']} non-finite, ends {dict(ends)}")
+            last_report = time.perf_counter()
+    if stop.is_set():
+        record(False)
         raise SystemExit(f"stopped after {chunk['steps']} env steps of this chunk; its counts are in "
-                         f"{ledger_path(args.env)}, go on with --continue") from None
+                         f"{ledger_path(args.env)}, go on with --continue")
     record(True)
     log(f"chunk done: {chunk['steps']} steps, {chunk['non_finite']} non-finite, ends {dict(ends)}")
 
