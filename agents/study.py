@@ -461,15 +461,20 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     return text
 
 
+def study_of(run_dir: Path) -> str:
+    """The study of an ``agents.train`` run directory ``<study>_seed<S>``."""
+    return re.sub(r"_seed\d+$", "", run_dir.name)
+
+
 def curve_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
     """The learning curves of ``agents.train`` run directories ``<study>_seed<S>`` of one
     study, finished or not, with the thesis controller's return on the study's env where it
     has one: ``agents/results/<run>_learning.png`` for one run, ``<study>_runs_learning.png``
     (with the mean over the runs) for several. ValueError for a directory that is no such
     run, or runs of different studies."""
-    studies = {re.sub(r"_seed\d+$", "", run_dir.name) for run_dir in run_dirs}
+    studies = {study_of(run_dir) for run_dir in run_dirs}
     for run_dir in run_dirs:
-        if re.sub(r"_seed\d+$", "", run_dir.name) not in STUDIES:
+        if study_of(run_dir) not in STUDIES:
             raise ValueError(f"{run_dir.name} is not <study>_seed<S> for a study of {CONFIG}")
     if len(studies) > 1:
         raise ValueError(f"expected runs of one study, got {sorted(studies)}")
@@ -517,9 +522,8 @@ def update_statistics(directory: Path) -> UpdateStatistics:
 
 def windowed_medians(timesteps: np.ndarray, values: np.ndarray, window: float) -> list[tuple[float, float]]:
     """(window end, median of ``values`` in it) over consecutive windows of ``window`` timesteps."""
-    ends = np.arange(window, timesteps[-1] + window, window)
-    return [(end, float(np.median(values[(timesteps > end - window) & (timesteps <= end)])))
-            for end in ends if np.any((timesteps > end - window) & (timesteps <= end))]
+    index = np.ceil(timesteps / window)  # window k holds (k - 1) window < t <= k window
+    return [(k * window, float(np.median(values[index == k]))) for k in np.unique(index)]
 
 
 def updates_study(run_dirs: list[Path], window: float = 2e5) -> str:
@@ -531,7 +535,7 @@ def updates_study(run_dirs: list[Path], window: float = 2e5) -> str:
 
     statistics = [update_statistics(run_dir) for run_dir in run_dirs]
     curves = {curve.name: curve for curve in load_curves(run_dirs)}
-    studies = list(dict.fromkeys(re.sub(r"_seed\d+$", "", run_dir.name) for run_dir in run_dirs))
+    studies = list(dict.fromkeys(study_of(run_dir) for run_dir in run_dirs))
     name = "_vs_".join(studies) + "_updates"
     figure, axes = subplots(1, 4, figsize=(16.0, 4.0))
     for run in statistics:
