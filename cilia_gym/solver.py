@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .radau import OK, STATUS_TEXT, STEP_UNDERFLOW, RadauOptions, RadauStats
-from .system import integrate_robot, state_sizes
+from .system import integrate_robot, integrate_robot_into, state_sizes
 
 
 class SimulationDiverged(RuntimeError):
@@ -165,7 +165,7 @@ class RadauSolver:
                                int(self.max_steps - self.stats.steps), float(self.event_tolerance),
                                float(self.velocity_error_time), 0)
         args = (self.model, inputs, float(self.t), self.y, float(t_end), t_out, options, float(self.h_abs), progress)
-        announce_compilation(integrate_robot)
+        announce_compilation(integrate_robot_into)
         start = time.perf_counter()
         if on_progress is None:
             result = integrate_robot(*args)

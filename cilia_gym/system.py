@@ -27,7 +27,7 @@ from .linalg import (
     BorderedBand, BorderedFactor, LegElimination, add_leg_schur, band_ldl_factor, band_ldl_solve,
     bordered_factor, bordered_to_dense, bordered_zeros, eliminate_interiors, lu_factor, lu_solve, structured_solve,
 )
-from .radau import integrate, register_system
+from .radau import RadauResult, RadauStats, integrate, register_system
 from .physics.actuation import (
     add_base_moment, add_rate_controller, base_moment_reaction, basal_angle_rate, basal_rate_gradient,
 )
@@ -998,6 +998,32 @@ register_system(Model, rhs=rhs_in_mode, jacobian=newton_blocks, factor=newton_fa
 
 
 @njit(cache=True, nogil=True)
-def integrate_robot(model, inputs, t, y, t_end, t_out, options, h_abs, progress):
-    """:func:`cilia_gym.radau.integrate` on the robot's equations."""
-    return integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress)
+def integrate_robot_into(model, inputs, t, y, t_end, t_out, options, h_abs, progress, y_end, outputs, counts):
+    """:func:`cilia_gym.radau.integrate` on the robot's equations, for :func:`integrate_robot`:
+    the end state into ``y_end``, the outputs into ``outputs``, the RadauStats into
+    ``counts`` ((STATS_FIELDS,) int64, added); returns (status, t, h_abs, filled)."""
+    result = integrate(model, inputs, t, y, t_end, t_out, options, h_abs, progress)
+    y_end[:] = result.y
+    outputs[:, :] = result.outputs
+    for i in range(len(result.stats)):
+        counts[i] += result.stats[i]
+    return result.status, result.t, result.h_abs, result.filled
+
+
+def integrate_robot(model, inputs, t, y, t_end, t_out, options, h_abs, progress) -> RadauResult:
+    """:func:`cilia_gym.radau.integrate` on the robot's equations, called from Python (a
+    kernel calls ``integrate`` itself).
+
+    The kernel writes its arrays into arrays made here and returns scalars only: numba boxes
+    a NamedTuple or an array that a kernel returns with calls into Python code, and a
+    Python signal handler runs at the first Python code after its signal. A Ctrl-C during a
+    long kernel then raised its ``KeyboardInterrupt`` inside numba's boxing, which went on
+    with a NULL object: a segmentation fault (a NamedTuple) or a ``SystemError`` (an array;
+    numba 0.68). Boxing numbers runs no Python code, so the interrupt now lands after the
+    call, with the caller's state as it was before it."""
+    y_end = np.empty_like(y)
+    outputs = np.empty((len(t_out), y.shape[0]))
+    counts = np.zeros(len(RadauStats._fields), dtype=np.int64)
+    status, t_reached, h_next, filled = integrate_robot_into(model, inputs, t, y, t_end, t_out, options, h_abs,
+                                                             progress, y_end, outputs, counts)
+    return RadauResult(status, t_reached, y_end, h_next, outputs, filled, RadauStats(*counts.tolist()))

@@ -25,15 +25,19 @@ per session; tests must not modify them.
 ``slow`` take more than ~1.5 s each once the numba kernels are compiled.
 """
 
+import subprocess
+import sys
+import textwrap
+
 import pytest
 
 from cilia_gym import build_scene
 from cilia_gym.solver import is_cached
-from cilia_gym.system import integrate_robot
+from cilia_gym.system import integrate_robot_into
 
 
 def pytest_report_header(config):
-    if is_cached(integrate_robot):
+    if is_cached(integrate_robot_into):
         return "cilia_gym: numba kernels load from the cache"
     return "cilia_gym: the numba kernels compile on first use (a few minutes, once per checkout)"
 
@@ -48,3 +52,33 @@ def thesis():
 def cantilever_gravity():
     """A clamped leg under its own weight, ``build_scene("cantilever_gravity")``."""
     return build_scene("cantilever_gravity")
+
+
+_INTERRUPTED_LOOP = """
+import faulthandler, os, signal, threading
+faulthandler.enable()
+{setup}
+step()  # compiles or loads the kernels before the clock starts
+threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+steps = 0
+try:
+    while True:
+        step()
+        steps += 1
+except KeyboardInterrupt:
+    print("interrupted after", steps, "steps", flush=True)
+step()
+print("stepped again", flush=True)
+"""
+
+
+@pytest.fixture
+def run_interrupted():
+    """Run ``setup`` (Python code that defines ``step()``) in a fresh process, call
+    ``step()`` in a loop, send that process a SIGINT (Ctrl-C) 0.5 s into the loop and call
+    ``step()`` once more after the ``KeyboardInterrupt``: the ``CompletedProcess`` (a crash
+    shows as a negative return code and faulthandler's traceback on stderr)."""
+    def run(setup: str) -> subprocess.CompletedProcess:
+        script = _INTERRUPTED_LOOP.format(setup=textwrap.dedent(setup))
+        return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+    return run

@@ -42,3 +42,17 @@ def test_failed_run_says_where_and_why(cantilever_gravity):
     assert 0.0 < caught.value.time < 1.0 and caught.value.cause == "max steps"
     with pytest.raises(ValueError, match="t_end"):
         solver.advance(solver.t)
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_advance_raises_keyboard_interrupt_and_keeps_the_solver(run_interrupted):
+    result = run_interrupted("""
+        from cilia_gym import build_scene
+        from cilia_gym.solver import RadauSolver
+        scene = build_scene("thesis")
+        solver = RadauSolver(scene.model, scene.inputs, 0.0, scene.y0)
+        def step():
+            solver.advance(solver.t + 0.05)
+    """)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "interrupted after" in result.stdout and "stepped again" in result.stdout

@@ -258,7 +258,7 @@ ENV_STEP_CASES = (("CiliaBotRate-v1", "random"), ("CiliaBotRate-v1", "thesis"), 
 
 def _env_step(task: dict) -> dict:
     """Microseconds per ``env.step`` outside the step kernel (the time of a ``gym.make`` env's
-    step minus that of its ``step_robot`` call), ``task["steps"]`` steps per case."""
+    step minus that of its ``step_one`` call), ``task["steps"]`` steps per case."""
     import gymnasium as gym
     import numpy as np
 
@@ -274,7 +274,7 @@ def _env_step(task: dict) -> dict:
         observation, _ = env.reset(seed=0)
         for _ in range(3):  # compile / load the cache
             observation = env.step(policy.predict(observation)[0] if policy else rng.uniform(-1, 1, env.action_space.shape))[0]
-        kernel, in_kernel = module.step_robot, [0.0]
+        kernel, in_kernel = module.step_one, [0.0]
 
         def timed(*args, kernel=kernel, in_kernel=in_kernel):
             start = time.perf_counter()
@@ -282,7 +282,7 @@ def _env_step(task: dict) -> dict:
             in_kernel[0] += time.perf_counter() - start
             return outcome
 
-        module.step_robot = timed
+        module.step_one = timed
         in_step = 0.0
         for _ in range(task["steps"]):
             action = policy.predict(observation)[0] if policy else rng.uniform(-1, 1, env.action_space.shape)
@@ -291,7 +291,7 @@ def _env_step(task: dict) -> dict:
             in_step += time.perf_counter() - start
             if terminated or truncated:
                 observation, _ = env.reset()
-        module.step_robot = kernel
+        module.step_one = kernel
         row[f"{env_id} {policy_name}"] = 1e6 * (in_step - in_kernel[0]) / task["steps"]
     return row
 

@@ -6,7 +6,7 @@ at K robots, and SB3's SubprocVecEnv with 2 workers as the baseline of a 2-core 
 Random actions (uniform in [-1, 1], seeded) at the full scale of the registered default;
 medians over ``--repeats`` runs, each started with reset(seed=0) after a warm-up step (the
 numba cache load is not timed). "solver" is the time inside the step kernel
-(:func:`cilia_gym.envs.kernels.step_robot`, including the call's argument conversion),
+(:func:`cilia_gym.envs.kernels.step_one`, including the call's argument conversion),
 "outside the kernel" the rest of ``env.step``, and "policy and loop" the time spent outside
 ``env.step`` (the action, the benchmark loop, resets). Episode ends are reset and counted. The parallel speed-up of the native vector env is measured on the
 same K robots (same trajectories) with one numba thread and with all cores. The ``python``
@@ -42,14 +42,15 @@ SOLVER_COUNTS = ("steps", "rejected_error", "rejected_newton", "rejected_event",
 
 
 class KernelTimer:
-    """Wraps a step kernel the env calls (``step_robot`` of the single env, ``step_batch`` of
-    the vector env) and adds up its wall time; ``last`` is that of the latest call.
+    """Wraps a step kernel the env calls (``step_one`` of the single env, ``step_batch`` of
+    the vector env; both write their outcome into their last argument) and adds up its wall
+    time; ``last`` is that of the latest call.
 
-    With ``stub`` set, the kernel runs once and later calls return that first outcome,
+    With ``stub`` set, the kernel runs once and later calls write that first outcome,
     after reading ``flush_mb`` megabytes of memory (the caches a real kernel call leaves
     behind), so that only the Python around the kernel is left to time."""
 
-    def __init__(self, module_name: str = "ciliabot", kernel: str = "step_robot", stub: bool = False,
+    def __init__(self, module_name: str = "ciliabot", kernel: str = "step_one", stub: bool = False,
                  flush_mb: float = 0.0):
         import importlib
 
@@ -65,12 +66,15 @@ class KernelTimer:
         def timed(*args):
             start = time.perf_counter()
             if not self.stub or self.outcome is None:
-                self.outcome = self.original(*args)
+                self.original(*args)
+                self.outcome = [field.copy() for field in args[-1]]
+            else:
+                for field, first in zip(args[-1], self.outcome):
+                    field[...] = first
             if self.flush.size:
                 self.flush.sum()
             self.last = time.perf_counter() - start
             self.seconds += self.last
-            return self.outcome
 
         setattr(self.module, self.kernel, timed)
         return self

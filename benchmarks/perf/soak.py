@@ -115,8 +115,8 @@ def main() -> None:
                      integrator_steps=int(vec.unwrapped.solver_stats.steps), ends=dict(ends), finished=finished)
         report(args, info, ledger)
 
-    # Ctrl-C or SIGTERM ends the chunk after the current step: an exception raised inside a
-    # batched step can crash the process (docs/env.md), so the handler only sets a flag
+    # Ctrl-C or SIGTERM ends the chunk after the current step, so that its counts cover
+    # whole steps
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())

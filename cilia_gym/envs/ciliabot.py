@@ -17,7 +17,10 @@ from ..fem import hermite_shape
 from ..radau import OK, STATUS_TEXT, RadauOptions
 from ..scene import Scene, build_scene, shear_resultant
 from ..solver import SolverStats, announce_compilation, checked_inputs
-from .kernels import HEALTH_TEXT, HEALTHY, MOMENT, RATE, SHEAR, STATS_FIELDS, ControlLayout, observe_state, step_robot
+from .kernels import (
+    HEALTH_TEXT, HEALTHY, MOMENT, RATE, SHEAR, STATS_FIELDS, ControlLayout, empty_batch, observe_state, outcome_row,
+    step_one,
+)
 
 ACTION_MODES = {"moment": MOMENT, "shear": SHEAR, "rate": RATE}
 OBS_RATE_BOUND = 100.0  # rad/s or m/s
@@ -311,6 +314,9 @@ class CiliaBotEnv(gym.Env, EzPickle):
                                     self.fixed_substeps)
         self._episode: dict[str, Any] | None = None
         self._figure = None
+        # the step kernel's output rows, reused: step() copies out the arrays it keeps
+        self._outcome_rows = empty_batch(1, 2 * self.scene.n_positions, self.layout.observation_low.shape[0],
+                                         self.scene.legs)
 
     # -- episode state ------------------------------------------------------------------
     def initial_state(self) -> np.ndarray:
@@ -407,9 +413,10 @@ class CiliaBotEnv(gym.Env, EzPickle):
             raise RuntimeError("call reset() before step()")
         action = self.checked_action(action)
         e = self._episode
-        announce_compilation(step_robot)
-        outcome = step_robot(self.scene.model, self._base_inputs, self.layout, self.options, e["t"], e["y"],
-                             e["h_abs"], action, e["stats"])
+        announce_compilation(step_one)
+        step_one(self.scene.model, self._base_inputs, self.layout, self.options, e["t"], e["y"], e["h_abs"], action,
+                 e["stats"], self._outcome_rows)
+        outcome = outcome_row(self._outcome_rows, 0)
         if outcome.status != OK:
             e["h_abs"] = 0.0
             info = self._info(outcome.body_q, outcome.basal_angles, outcome.phase_lags_deg, outcome.tip_contact,

@@ -3,9 +3,10 @@ observation, reward terms, actuation work and health, for one robot or a batch.
 
 Plain functions on arrays (the Gymnasium classes in :mod:`cilia_gym.envs.ciliabot` and
 :mod:`cilia_gym.envs.vector` only orchestrate). :func:`step_robot` is the single env's
-step; :func:`step_batch` runs it for K robots with ``prange`` (each robot with its own
-integrator step size and contact set), so a robot of a batch follows exactly the
-trajectory of a single env with the same state and actions.
+step (:func:`step_one` calls it from Python); :func:`step_batch` runs it for K robots with
+``prange`` (each robot with its own integrator step size and contact set), so a robot of a
+batch follows exactly the trajectory of a single env with the same state and actions.
+Both write into the rows of a :class:`BatchOutcome` from :func:`empty_batch`.
 """
 
 from __future__ import annotations
@@ -20,8 +21,8 @@ from ..physics.body import body_point
 from ..physics.contact import penetration
 from ..physics.filament import internal_shear_power
 from ..physics.inextensibility import inextensibility_measure, local_stretch
-from ..radau import OK
-from ..system import Inputs, contact_flags, integrate_robot
+from ..radau import OK, integrate
+from ..system import Inputs, contact_flags
 
 MOMENT, SHEAR, RATE = 0, 1, 2  # ControlLayout.action_mode
 HEALTHY, FLIPPED, CRUSHED, OVERSTRETCHED = 0, 1, 2, 3  # StepOutcome.health
@@ -231,12 +232,9 @@ def step_robot(model, base_inputs, layout, options, t, y, h_abs, action, stats):
     samples = t + layout.sample_offsets
     samples[-1] = t + layout.control_dt
     progress = np.zeros(1)
-    result = integrate_robot(model, inputs, t, y, t + layout.control_dt, samples, options, h_abs, progress)
-    counts = result.stats
-    for i, count in enumerate((counts.steps, counts.rejected_error, counts.rejected_newton, counts.rejected_event,
-                               counts.rhs_evals, counts.jac_evals, counts.factorizations, counts.linear_solves,
-                               counts.newton_iterations, counts.newton_failures, counts.event_switches)):
-        stats[i] += count
+    result = integrate(model, inputs, t, y, t + layout.control_dt, samples, options, h_abs, progress)
+    for i in range(len(result.stats)):
+        stats[i] += result.stats[i]
     legs = model.legs
     observation = np.zeros(layout.observation_low.shape[0])
     basal_angles = np.zeros(legs)
@@ -296,49 +294,68 @@ class BatchOutcome(NamedTuple):
     health: np.ndarray
 
 
-@njit(cache=True)
-def step_batch(model, base_inputs, layout, options, t, y, h_abs, actions):
-    """:func:`step_robot` for K robots (rows of ``t``, ``y``, ``h_abs``, ``actions``), in
-    parallel over the cores: a :class:`BatchOutcome`."""
-    count = t.shape[0]
-    legs = model.legs
-    batch = BatchOutcome(
-        np.zeros(count, dtype=np.int64), np.zeros(count), np.zeros((count, y.shape[1])), np.zeros(count),
+def empty_batch(count: int, state_size: int, observation_size: int, legs: int) -> BatchOutcome:
+    """A :class:`BatchOutcome` of ``count`` rows for a step kernel to fill. The step kernels
+    write into arrays from Python instead of returning new ones: numba boxes a returned
+    array with a call into Python code, and a Ctrl-C (KeyboardInterrupt) that lands there
+    crashes the process (:func:`cilia_gym.system.integrate_robot` says how)."""
+    return BatchOutcome(
+        np.zeros(count, dtype=np.int64), np.zeros(count), np.zeros((count, state_size)), np.zeros(count),
         np.zeros((count, STATS_FIELDS), dtype=np.int64), np.zeros(count, dtype=np.int64),
-        np.zeros((count, layout.observation_low.shape[0])), np.zeros(count), np.zeros(count), np.zeros(count),
-        np.zeros((count, 3)), np.zeros((count, legs)), np.zeros((count, legs - 1)), np.zeros((count, legs), dtype=np.int8),
+        np.zeros((count, observation_size)), np.zeros(count), np.zeros(count), np.zeros(count), np.zeros((count, 3)),
+        np.zeros((count, legs)), np.zeros((count, legs - 1)), np.zeros((count, legs), dtype=np.int8),
         np.zeros(count), np.zeros(count), np.zeros(count, dtype=np.int64),
     )
-    step_rows(model, base_inputs, layout, options, t, y, h_abs, actions, batch.status, batch.t, batch.y, batch.h_abs,
-              batch.stats, batch.clipped, batch.observation, batch.reward, batch.forward_velocity, batch.work,
-              batch.body_q, batch.basal_angles, batch.phase_lags_deg, batch.tip_contact, batch.max_abs_V,
-              batch.max_stretch, batch.health)
-    return batch
+
+
+def outcome_row(batch: BatchOutcome, r: int) -> StepOutcome:
+    """Robot ``r`` of a filled :class:`BatchOutcome` as a :class:`StepOutcome`, its arrays
+    copied (the batch is filled again)."""
+    y, observation, body_q, basal_angles, phase_lags_deg, tip_contact = (
+        field[r].copy() for field in
+        (batch.y, batch.observation, batch.body_q, batch.basal_angles, batch.phase_lags_deg, batch.tip_contact))
+    return StepOutcome(int(batch.status[r]), float(batch.t[r]), y, float(batch.h_abs[r]), int(batch.clipped[r]),
+                       observation, float(batch.reward[r]), float(batch.forward_velocity[r]), float(batch.work[r]),
+                       body_q, basal_angles, phase_lags_deg, tip_contact, float(batch.max_abs_V[r]),
+                       float(batch.max_stretch[r]), int(batch.health[r]))
+
+
+@njit(cache=True)
+def store_outcome(batch, r, outcome):
+    """Write one robot's :class:`StepOutcome` into row ``r`` of ``batch``."""
+    batch.status[r] = outcome.status
+    batch.t[r] = outcome.t
+    batch.y[r, :] = outcome.y
+    batch.h_abs[r] = outcome.h_abs
+    batch.clipped[r] = outcome.clipped
+    batch.observation[r, :] = outcome.observation
+    batch.reward[r] = outcome.reward
+    batch.forward_velocity[r] = outcome.forward_velocity
+    batch.work[r] = outcome.work
+    batch.body_q[r, :] = outcome.body_q
+    batch.basal_angles[r, :] = outcome.basal_angles
+    batch.phase_lags_deg[r, :] = outcome.phase_lags_deg
+    batch.tip_contact[r, :] = outcome.tip_contact
+    batch.max_abs_V[r] = outcome.max_abs_V
+    batch.max_stretch[r] = outcome.max_stretch
+    batch.health[r] = outcome.health
+
+
+@njit(cache=True)
+def step_one(model, base_inputs, layout, options, t, y, h_abs, action, stats, batch):
+    """:func:`step_robot` of the single env, into row 0 of ``batch`` (:func:`empty_batch`);
+    the step's RadauStats are added into ``stats``."""
+    store_outcome(batch, 0, step_robot(model, base_inputs, layout, options, t, y, h_abs, action, stats))
 
 
 @njit(cache=True, parallel=True)
-def step_rows(model, base_inputs, layout, options, t, y, h_abs, actions, status, t_out, y_out, h_out, stats, clipped,
-              observation, reward, forward_velocity, work, body_q, basal_angles, phase_lags, tip_contact, max_abs_v,
-              max_stretch, health):
-    """The parallel loop of :func:`step_batch`, writing into the fields of its outcome."""
+def step_batch(model, base_inputs, layout, options, t, y, h_abs, actions, batch):
+    """:func:`step_robot` for K robots (rows of ``t``, ``y``, ``h_abs``, ``actions``), in
+    parallel over the cores, into the rows of ``batch`` (:func:`empty_batch`); each robot's
+    RadauStats of the step go into its row of ``batch.stats``."""
     for r in prange(t.shape[0]):
-        outcome = step_robot(model, base_inputs, layout, options, t[r], y[r], h_abs[r], actions[r], stats[r])
-        status[r] = outcome.status
-        t_out[r] = outcome.t
-        y_out[r, :] = outcome.y
-        h_out[r] = outcome.h_abs
-        clipped[r] = outcome.clipped
-        observation[r, :] = outcome.observation
-        reward[r] = outcome.reward
-        forward_velocity[r] = outcome.forward_velocity
-        work[r] = outcome.work
-        body_q[r, :] = outcome.body_q
-        basal_angles[r, :] = outcome.basal_angles
-        phase_lags[r, :] = outcome.phase_lags_deg
-        tip_contact[r, :] = outcome.tip_contact
-        max_abs_v[r] = outcome.max_abs_V
-        max_stretch[r] = outcome.max_stretch
-        health[r] = outcome.health
+        store_outcome(batch, r, step_robot(model, base_inputs, layout, options, t[r], y[r], h_abs[r], actions[r],
+                                           batch.stats[r]))
 
 
 @njit(cache=True)
@@ -353,5 +370,5 @@ def observe_state(model, layout, y):
     return observation, basal_angles, phase_lags_deg(basal_angles), tip_contact, max_abs_v, max_stretch
 
 
-__all__ = ["ControlLayout", "StepOutcome", "BatchOutcome", "step_robot", "step_batch", "observe_state",
-           "MOMENT", "SHEAR", "RATE", "HEALTH_TEXT"]
+__all__ = ["ControlLayout", "StepOutcome", "BatchOutcome", "step_robot", "empty_batch", "outcome_row", "step_one",
+           "step_batch", "observe_state", "MOMENT", "SHEAR", "RATE", "HEALTH_TEXT"]

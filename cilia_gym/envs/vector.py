@@ -29,7 +29,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from ..radau import OK, STATUS_TEXT
 from ..solver import SolverStats, announce_compilation
 from .ciliabot import CiliaBotEnv, step_info
-from .kernels import HEALTH_TEXT, HEALTHY, STATS_FIELDS, BatchOutcome, observe_state, step_batch
+from .kernels import HEALTH_TEXT, HEALTHY, STATS_FIELDS, BatchOutcome, empty_batch, observe_state, step_batch
 
 
 class CiliaBotVectorEnv(VectorEnv):
@@ -125,8 +125,9 @@ class CiliaBotVectorEnv(VectorEnv):
         if resetting.any():
             batch = self._step_and_reset(actions, resetting)
         else:
-            batch = step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t, self._y, self._h,
-                               actions)
+            batch = self._empty_batch(self.num_envs)
+            step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t, self._y, self._h, actions,
+                       batch)
         self._stats += batch.stats.sum(axis=0)
         failed = ~resetting & (batch.status != OK)
         ok = ~resetting & ~failed
@@ -173,14 +174,12 @@ class CiliaBotVectorEnv(VectorEnv):
         healthy, no motion, work or solver counts)."""
         env = self.env
         rows = np.flatnonzero(~resetting)
-        stepped = step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t[rows],
-                             np.ascontiguousarray(self._y[rows]), self._h[rows], np.ascontiguousarray(actions[rows]))
-        full = []
-        for part in stepped:
-            field = np.zeros((self.num_envs, *part.shape[1:]), dtype=part.dtype)
+        stepped = self._empty_batch(rows.size)
+        step_batch(env.scene.model, env._base_inputs, env.layout, env.options, self._t[rows],
+                   np.ascontiguousarray(self._y[rows]), self._h[rows], np.ascontiguousarray(actions[rows]), stepped)
+        batch = self._empty_batch(self.num_envs)
+        for field, part in zip(batch, stepped):
             field[rows] = part
-            full.append(field)
-        batch = BatchOutcome(*full)
         nq = env.scene.n_positions
         for i in np.flatnonzero(resetting):
             (batch.observation[i], batch.basal_angles[i], batch.phase_lags_deg[i], batch.tip_contact[i],
@@ -188,6 +187,9 @@ class CiliaBotVectorEnv(VectorEnv):
             batch.body_q[i] = self._y[i, nq - 3:nq]
             batch.t[i], batch.y[i], batch.h_abs[i] = self._t[i], self._y[i], self._h[i]
         return batch
+
+    def _empty_batch(self, count: int) -> BatchOutcome:
+        return empty_batch(count, self._y.shape[1], self.env.layout.observation_low.shape[0], self.env.scene.legs)
 
     @property
     def solver_stats(self) -> SolverStats:

@@ -239,3 +239,18 @@ def test_copies_keep_the_episode(how):
     np.testing.assert_array_equal(env.step(action)[0], clone.step(action)[0])
     # the generator is copied too: the next reset draws the same noise
     np.testing.assert_array_equal(env.reset()[0], clone.reset()[0])
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_a_step_raises_keyboard_interrupt_and_keeps_the_episode(run_interrupted):
+    result = run_interrupted("""
+        import gymnasium as gym, cilia_gym
+        env = gym.make("CiliaBotRate-v2")
+        env.reset(seed=0)
+        env.action_space.seed(0)
+        def step():
+            if any(env.step(env.action_space.sample())[2:4]):
+                env.reset()
+    """)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "interrupted after" in result.stdout and "stepped again" in result.stdout

@@ -104,9 +104,9 @@ def test_a_new_process_loads_the_integrator_from_the_numba_cache():
     env.step(np.zeros(9, dtype=np.float32))
     script = (
         "import gymnasium as gym, numpy as np, cilia_gym\n"
-        "from cilia_gym.envs.kernels import step_robot\n"
+        "from cilia_gym.envs.kernels import step_one\n"
         "env = gym.make('CiliaBot-v0'); env.reset(seed=0); env.step(np.zeros(9, dtype=np.float32))\n"
-        "print(sum(step_robot.stats.cache_misses.values()), sum(step_robot.stats.cache_hits.values()))\n"
+        "print(sum(step_one.stats.cache_misses.values()), sum(step_one.stats.cache_hits.values()))\n"
     )
     output = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
     misses, hits = map(int, output.split())

@@ -112,3 +112,17 @@ def test_sb3_adapter_trains_ppo_for_a_few_updates():
     assert dones.all() and infos[0]["terminal_observation"].shape == (32,) and "episode" in infos[0]
     with pytest.raises(ValueError, match="env_id"):
         CiliaBotVecEnv("CiliaBot-v0")
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_a_batched_step_raises_keyboard_interrupt_and_keeps_the_robots(run_interrupted):
+    result = run_interrupted("""
+        import gymnasium as gym, cilia_gym
+        vec = gym.make_vec("CiliaBotRate-v2", num_envs=2, vectorization_mode="vector_entry_point")
+        vec.reset(seed=0)
+        vec.action_space.seed(0)
+        def step():
+            vec.step(vec.action_space.sample())
+    """)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "interrupted after" in result.stdout and "stepped again" in result.stdout
