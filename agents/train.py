@@ -282,6 +282,17 @@ def _prepend_evaluations(path: Path, earlier: dict[str, np.ndarray]) -> None:
                       for key, values in earlier.items()})
 
 
+def _save_checkpoint(model: PPO, train_env: VecEnv, directory: Path) -> Path:
+    """Save the model (and its VecNormalize statistics) as CheckpointCallback names its
+    files, so that ``--resume`` takes it; the path of the model file."""
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"ppo_{model.num_timesteps}_steps.zip"
+    model.save(path)
+    if isinstance(train_env, VecNormalize):
+        train_env.save(str(vecnormalize_path(path)))
+    return path
+
+
 def git_commit() -> str | None:
     """HEAD of the repository the package runs from, with "-dirty" for uncommitted changes."""
     import subprocess
@@ -407,7 +418,17 @@ def train(
     callbacks.append(_ProgressBar(total_timesteps - start_timesteps))
 
     started = time.perf_counter()
-    model.learn(total_timesteps - start_timesteps, callback=callbacks, reset_num_timesteps=resume is None)
+    try:
+        model.learn(total_timesteps - start_timesteps, callback=callbacks, reset_num_timesteps=resume is None)
+    except KeyboardInterrupt:
+        if earlier_evaluations is not None:
+            _prepend_evaluations(out_dir / "eval" / "evaluations.npz", earlier_evaluations)
+        checkpoint = _save_checkpoint(model, train_env, out_dir / "checkpoints")
+        print(f"Interrupted at {model.num_timesteps} timesteps; saved {checkpoint}; go on with "
+              f"--out {out_dir} --resume {checkpoint}", file=sys.stderr, flush=True)
+        train_env.close()
+        eval_env.close()
+        raise
     wall_clock = time.perf_counter() - started
     if earlier_evaluations is not None:
         _prepend_evaluations(out_dir / "eval" / "evaluations.npz", earlier_evaluations)

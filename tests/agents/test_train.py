@@ -152,6 +152,28 @@ def test_v1_ids_train_on_the_native_vector_env_and_record_the_run(tmp_path, tiny
 
 
 @pytest.mark.slow
+def test_ctrl_c_saves_a_checkpoint_that_resumes(tiny_config, tmp_path, capsys):
+    config = tmp_path / "tiny.yaml"
+    config.write_text(yaml.safe_dump(tiny_config))
+    out = tmp_path / "run"
+
+    def ctrl_c(num_timesteps, mean_return):
+        raise KeyboardInterrupt  # as a Ctrl-C that lands in the training loop
+
+    with pytest.raises(KeyboardInterrupt):
+        train.train(config, seed=0, out=out, eval_freq=128, eval_episodes=1, checkpoint_freq=10_000,
+                    after_evaluation=ctrl_c)
+    checkpoint = out / "checkpoints" / "ppo_128_steps.zip"
+    assert f"--resume {checkpoint}" in capsys.readouterr().err
+    assert PPO.load(checkpoint).num_timesteps == 128
+    assert train.vecnormalize_path(checkpoint).is_file()
+    resumed = train.train(config, seed=0, out=out, resume=checkpoint, eval_freq=128, eval_episodes=1,
+                          checkpoint_freq=10_000)
+    assert resumed.num_timesteps == 256
+    assert np.load(out / "eval" / "evaluations.npz")["timesteps"].tolist() == [128, 256]
+
+
+@pytest.mark.slow
 def test_resume_continues_num_timesteps(trained_run, tmp_path):
     config, result = trained_run
     # copies, as the session's other tests share the first run: as it finished (256 steps), and to resume
