@@ -43,7 +43,7 @@ SOLVER_COUNTS = ("steps", "rejected_error", "rejected_newton", "rejected_event",
 
 class KernelTimer:
     """Wraps a step kernel the env calls (``step_one`` of the single env, ``step_batch`` of
-    the vector env; both write their outcome into their last argument) and adds up its wall
+    the vector env; both write their arrays into their last argument) and adds up its wall
     time; ``last`` is that of the latest call.
 
     With ``stub`` set, the kernel runs once and later calls write that first outcome,
@@ -65,16 +65,20 @@ class KernelTimer:
     def __enter__(self):
         def timed(*args):
             start = time.perf_counter()
-            if not self.stub or self.outcome is None:
-                self.original(*args)
-                self.outcome = [field.copy() for field in args[-1]]
+            if not self.stub:
+                result = self.original(*args)
+            elif self.outcome is None:
+                result = self.original(*args)
+                self.outcome = result, [field.copy() for field in args[-1]]
             else:
-                for field, first in zip(args[-1], self.outcome):
+                result, arrays = self.outcome
+                for field, first in zip(args[-1], arrays):
                     field[...] = first
             if self.flush.size:
                 self.flush.sum()
             self.last = time.perf_counter() - start
             self.seconds += self.last
+            return result
 
         setattr(self.module, self.kernel, timed)
         return self

@@ -18,8 +18,8 @@ from ..radau import OK, STATUS_TEXT, RadauOptions
 from ..scene import Scene, build_scene, shear_resultant
 from ..solver import SolverStats, announce_compilation, checked_inputs
 from .kernels import (
-    HEALTH_TEXT, HEALTHY, MOMENT, RATE, SHEAR, STATS_FIELDS, ControlLayout, empty_batch, observe_state, outcome_row,
-    step_one,
+    HEALTH_TEXT, HEALTHY, MOMENT, RATE, SHEAR, STATS_FIELDS, ControlLayout, empty_step_arrays, observe_state, step_one,
+    step_outcome,
 )
 
 ACTION_MODES = {"moment": MOMENT, "shear": SHEAR, "rate": RATE}
@@ -314,9 +314,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
                                     self.fixed_substeps)
         self._episode: dict[str, Any] | None = None
         self._figure = None
-        # the step kernel's output rows, reused: step() copies out the arrays it keeps
-        self._outcome_rows = empty_batch(1, 2 * self.scene.n_positions, self.layout.observation_low.shape[0],
-                                         self.scene.legs)
+        self._step_arrays = empty_step_arrays(2 * self.scene.n_positions, self.layout.observation_low.shape[0],
+                                              self.scene.legs)
 
     # -- episode state ------------------------------------------------------------------
     def initial_state(self) -> np.ndarray:
@@ -414,9 +413,8 @@ class CiliaBotEnv(gym.Env, EzPickle):
         action = self.checked_action(action)
         e = self._episode
         announce_compilation(step_one)
-        step_one(self.scene.model, self._base_inputs, self.layout, self.options, e["t"], e["y"], e["h_abs"], action,
-                 e["stats"], self._outcome_rows)
-        outcome = outcome_row(self._outcome_rows, 0)
+        outcome = step_outcome(step_one(self.scene.model, self._base_inputs, self.layout, self.options, e["t"], e["y"],
+                                        e["h_abs"], action, e["stats"], self._step_arrays), self._step_arrays)
         if outcome.status != OK:
             e["h_abs"] = 0.0
             info = self._info(outcome.body_q, outcome.basal_angles, outcome.phase_lags_deg, outcome.tip_contact,

@@ -6,7 +6,8 @@ Plain functions on arrays (the Gymnasium classes in :mod:`cilia_gym.envs.ciliabo
 step (:func:`step_one` calls it from Python); :func:`step_batch` runs it for K robots with
 ``prange`` (each robot with its own integrator step size and contact set), so a robot of a
 batch follows exactly the trajectory of a single env with the same state and actions.
-Both write into the rows of a :class:`BatchOutcome` from :func:`empty_batch`.
+They write their arrays into arrays from Python (:func:`empty_step_arrays`,
+:func:`empty_batch`).
 """
 
 from __future__ import annotations
@@ -308,18 +309,6 @@ def empty_batch(count: int, state_size: int, observation_size: int, legs: int) -
     )
 
 
-def outcome_row(batch: BatchOutcome, r: int) -> StepOutcome:
-    """Robot ``r`` of a filled :class:`BatchOutcome` as a :class:`StepOutcome`, its arrays
-    copied (the batch is filled again)."""
-    y, observation, body_q, basal_angles, phase_lags_deg, tip_contact = (
-        field[r].copy() for field in
-        (batch.y, batch.observation, batch.body_q, batch.basal_angles, batch.phase_lags_deg, batch.tip_contact))
-    return StepOutcome(int(batch.status[r]), float(batch.t[r]), y, float(batch.h_abs[r]), int(batch.clipped[r]),
-                       observation, float(batch.reward[r]), float(batch.forward_velocity[r]), float(batch.work[r]),
-                       body_q, basal_angles, phase_lags_deg, tip_contact, float(batch.max_abs_V[r]),
-                       float(batch.max_stretch[r]), int(batch.health[r]))
-
-
 @njit(cache=True)
 def store_outcome(batch, r, outcome):
     """Write one robot's :class:`StepOutcome` into row ``r`` of ``batch``."""
@@ -341,11 +330,46 @@ def store_outcome(batch, r, outcome):
     batch.health[r] = outcome.health
 
 
+class StepArrays(NamedTuple):
+    """The arrays of a :class:`StepOutcome`, for :func:`step_one` to fill."""
+
+    y: np.ndarray
+    observation: np.ndarray
+    body_q: np.ndarray
+    basal_angles: np.ndarray
+    phase_lags_deg: np.ndarray
+    tip_contact: np.ndarray
+
+
+def empty_step_arrays(state_size: int, observation_size: int, legs: int) -> StepArrays:
+    """:class:`StepArrays` for :func:`step_one` (see :func:`empty_batch` for why)."""
+    return StepArrays(np.zeros(state_size), np.zeros(observation_size), np.zeros(3), np.zeros(legs),
+                      np.zeros(legs - 1), np.zeros(legs, dtype=np.int8))
+
+
 @njit(cache=True)
-def step_one(model, base_inputs, layout, options, t, y, h_abs, action, stats, batch):
-    """:func:`step_robot` of the single env, into row 0 of ``batch`` (:func:`empty_batch`);
-    the step's RadauStats are added into ``stats``."""
-    store_outcome(batch, 0, step_robot(model, base_inputs, layout, options, t, y, h_abs, action, stats))
+def step_one(model, base_inputs, layout, options, t, y, h_abs, action, stats, arrays):
+    """:func:`step_robot` of the single env: the outcome's arrays into ``arrays``
+    (:class:`StepArrays`), its numbers returned (status, t, h_abs, clipped, reward,
+    forward_velocity, work, max_abs_V, max_stretch, health); the step's RadauStats are added
+    into ``stats``."""
+    outcome = step_robot(model, base_inputs, layout, options, t, y, h_abs, action, stats)
+    arrays.y[:] = outcome.y
+    arrays.observation[:] = outcome.observation
+    arrays.body_q[:] = outcome.body_q
+    arrays.basal_angles[:] = outcome.basal_angles
+    arrays.phase_lags_deg[:] = outcome.phase_lags_deg
+    arrays.tip_contact[:] = outcome.tip_contact
+    return (outcome.status, outcome.t, outcome.h_abs, outcome.clipped, outcome.reward, outcome.forward_velocity,
+            outcome.work, outcome.max_abs_V, outcome.max_stretch, outcome.health)
+
+
+def step_outcome(numbers: tuple, arrays: StepArrays) -> StepOutcome:
+    """The :class:`StepOutcome` of :func:`step_one`'s numbers and a copy of its arrays."""
+    status, t, h_abs, clipped, reward, forward_velocity, work, max_abs_v, max_stretch, health = numbers
+    y, observation, body_q, basal_angles, phase_lags_deg, tip_contact = (array.copy() for array in arrays)
+    return StepOutcome(status, t, y, h_abs, clipped, observation, reward, forward_velocity, work, body_q, basal_angles,
+                       phase_lags_deg, tip_contact, max_abs_v, max_stretch, health)
 
 
 @njit(cache=True, parallel=True)
@@ -370,5 +394,6 @@ def observe_state(model, layout, y):
     return observation, basal_angles, phase_lags_deg(basal_angles), tip_contact, max_abs_v, max_stretch
 
 
-__all__ = ["ControlLayout", "StepOutcome", "BatchOutcome", "step_robot", "empty_batch", "outcome_row", "step_one",
-           "step_batch", "observe_state", "MOMENT", "SHEAR", "RATE", "HEALTH_TEXT"]
+__all__ = ["ControlLayout", "StepOutcome", "BatchOutcome", "StepArrays", "step_robot", "empty_batch",
+           "empty_step_arrays", "step_one", "step_outcome", "step_batch", "observe_state", "MOMENT", "SHEAR", "RATE",
+           "HEALTH_TEXT"]
