@@ -24,8 +24,8 @@ Parts:
   env_kernels (not in the default set) the kernels on a CiliaBot-v2 state under random base
               moments, and the wall of an env step split by kernel (cost x count).
   env_step    (not in the default set; its baseline must have the env step kernel, e.g.
-              b4be6f9) microseconds per env.step outside the step kernel: random rate
-              targets, the thesis controller, random base moments on the -v1 ids.
+              b4be6f9) microseconds per env.step outside the step kernel and in all:
+              random rate targets, the thesis controller, random base moments on the -v1 ids.
 """
 
 from __future__ import annotations
@@ -258,7 +258,8 @@ ENV_STEP_CASES = (("CiliaBotRate-v1", "random"), ("CiliaBotRate-v1", "thesis"), 
 
 def _env_step(task: dict) -> dict:
     """Microseconds per ``env.step`` outside the step kernel (the time of a ``gym.make`` env's
-    step minus that of its ``step_one`` call), ``task["steps"]`` steps per case."""
+    step minus that of its step kernel call) and in all (``"<case> total"``), ``task["steps"]``
+    steps per case."""
     import gymnasium as gym
     import numpy as np
 
@@ -274,7 +275,9 @@ def _env_step(task: dict) -> dict:
         observation, _ = env.reset(seed=0)
         for _ in range(3):  # compile / load the cache
             observation = env.step(policy.predict(observation)[0] if policy else rng.uniform(-1, 1, env.action_space.shape))[0]
-        kernel, in_kernel = module.step_one, [0.0]
+        # step_robot until 8e99734, which moved boxing of the outcome's arrays from numba into Python
+        kernel_name = "step_one" if hasattr(module, "step_one") else "step_robot"
+        kernel, in_kernel = getattr(module, kernel_name), [0.0]
 
         def timed(*args, kernel=kernel, in_kernel=in_kernel):
             start = time.perf_counter()
@@ -282,7 +285,7 @@ def _env_step(task: dict) -> dict:
             in_kernel[0] += time.perf_counter() - start
             return outcome
 
-        module.step_one = timed
+        setattr(module, kernel_name, timed)
         in_step = 0.0
         for _ in range(task["steps"]):
             action = policy.predict(observation)[0] if policy else rng.uniform(-1, 1, env.action_space.shape)
@@ -291,8 +294,9 @@ def _env_step(task: dict) -> dict:
             in_step += time.perf_counter() - start
             if terminated or truncated:
                 observation, _ = env.reset()
-        module.step_one = kernel
+        setattr(module, kernel_name, kernel)
         row[f"{env_id} {policy_name}"] = 1e6 * (in_step - in_kernel[0]) / task["steps"]
+        row[f"{env_id} {policy_name} total"] = 1e6 * in_step / task["steps"]
     return row
 
 
@@ -489,8 +493,11 @@ def main() -> None:
         lines += ["## env.step outside the step kernel, microseconds per env step (150 steps per case)", "",
                   "| env, actions | old | new | old / new |", "|---|---|---|---|"]
         lines += comparison_rows(result, [(f"{env_id} {policy}",) * 2 for env_id, policy in ENV_STEP_CASES])
+        lines += ["", "## env.step in all (kernel included), microseconds per env step (the same steps)", "",
+                  "| env, actions | old | new | old / new |", "|---|---|---|---|"]
+        lines += comparison_rows(result, [(f"{env_id} {policy} total",) * 2 for env_id, policy in ENV_STEP_CASES])
         lines.append("")
-        print("\n".join(lines[-6:]), flush=True)
+        print("\n".join(lines[-13:]), flush=True)
 
     name = "core_speed" if set(parts) == set(DEFAULT_PARTS.split(",")) else "core_speed_" + "_".join(parts)
     write_report(name, "The core against an earlier commit", info, lines)
