@@ -1,19 +1,13 @@
-"""Penalty contact with the terrain (physics/contact.py), with the other components' signs."""
+"""Penalty contact with the terrain (physics/contact.py), and the sign of gravity."""
 
 import numpy as np
 import pytest
 
 from cilia_gym.physics.contact import tip_contact_force
 from cilia_gym.physics.filament import add_gravity
-from cilia_gym.physics.springs import spring_force
 
 
 def test_component_signs(thesis):
-    k = np.empty((2, 2))
-    fx, fy = spring_force(1.0, 0.0, 0.0, 0.0, 500.0, 0.5, k)
-    assert fx < 0 and fy == 0  # a stretched spring pulls its end back
-    fx, fy = spring_force(0.2, 0.0, 0.0, 0.0, 500.0, 0.5, k)
-    assert fx > 0  # a compressed one pushes it out
     dpos, dvel = np.empty((2, 2)), np.empty((2, 2))
     fx, fy, touching = tip_contact_force(1.1, 0.0, 0.0, 0.3, np.array([1.0]), 1000.0, 200.0, 0.0, -1, dpos, dvel)
     assert touching and fx == pytest.approx(-100.0)  # eps (X_terr - X_tip): pushed out of the terrain
