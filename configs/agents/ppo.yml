@@ -91,10 +91,13 @@ v2_ppo_full_rate_sde:
 # both gSDE seeds' updates grew as their std shrank, to approximate KL 0.4-0.5 and clip
 # fraction 0.8 at 1e6 (agents/results/v2_ppo_full_rate_sde_vs_v2_ppo_full_rate_sde_kl_vs_v2_ppo_full_rate_updates.md);
 # SB3's target_kl ends an update's epochs once the KL passes 1.5 x target_kl
-v2_ppo_full_rate_sde_kl:
+_v2_sde_kl: &v2_sde_kl
   <<: *v2_sde
-  env: CiliaBotRate-v2
   target_kl: 0.05
+
+v2_ppo_full_rate_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBotRate-v2
   description: as v2_ppo_full_rate_sde, with each update's epochs stopped once its approximate KL passes 0.075
 
 v2_ppo_full_moment:
@@ -135,6 +138,12 @@ v2_ppo_full_moment_sde:
   <<: *v2_sde
   env: CiliaBot-v2
   description: as v2_ppo_full_moment (base moments, +-40 N m), with gSDE held for 2 s
+
+# with bounded updates, which held all three seeds of v2_ppo_full_rate_sde_kl on their plateaus
+v2_ppo_full_moment_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBot-v2
+  description: as v2_ppo_full_moment_sde (base moments, +-40 N m, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
 
 v2_ppo_reduced3_rate_sde:
   <<: *v2_sde
