@@ -26,26 +26,24 @@ def test_the_force_is_eq_3_20_along_the_spring_and_zero_at_rest_length():
     np.testing.assert_allclose(spring_force(*at_rest, *p2, stiffness, rest, k), 0.0, atol=1e-12)
 
 
+def central_difference(force_of, point: np.ndarray, step: float = 1e-7) -> np.ndarray:
+    """d force_of / d point, 2x2, by central differences."""
+    columns = []
+    for j in range(2):
+        plus, minus = point.copy(), point.copy()
+        plus[j] += step
+        minus[j] -= step
+        columns.append((np.array(force_of(plus)) - np.array(force_of(minus))) / (2 * step))
+    return np.column_stack(columns)
+
+
 @pytest.mark.parametrize("p1", [(0.3, -0.4), (1.2, 0.05), (-0.02, 0.01)])
 def test_the_stiffness_matrix_matches_central_differences_of_the_force(p1):
     p1, p2, stiffness, rest = np.array(p1), np.array([-0.1, 0.2]), 350.0, 0.5
     analytic, scratch = np.empty((2, 2)), np.empty((2, 2))
     spring_force(*p1, *p2, stiffness, rest, analytic)
-    numeric = np.empty((2, 2))
-    step = 1e-7
-    for j in range(2):
-        plus, minus = p1.copy(), p1.copy()
-        plus[j] += step
-        minus[j] -= step
-        numeric[:, j] = (np.array(spring_force(*plus, *p2, stiffness, rest, scratch))
-                         - np.array(spring_force(*minus, *p2, stiffness, rest, scratch))) / (2 * step)
-    np.testing.assert_allclose(analytic, numeric, rtol=1e-6, atol=1e-6 * stiffness)
+    by_p1 = central_difference(lambda p: spring_force(*p, *p2, stiffness, rest, scratch), p1)
+    np.testing.assert_allclose(analytic, by_p1, rtol=1e-6, atol=1e-6 * stiffness)
     # the force on p1 depends on p1 - p2 only, so dF1/dp2 = -dF1/dp1
-    numeric_p2 = np.empty((2, 2))
-    for j in range(2):
-        plus, minus = p2.copy(), p2.copy()
-        plus[j] += step
-        minus[j] -= step
-        numeric_p2[:, j] = (np.array(spring_force(*p1, *plus, stiffness, rest, scratch))
-                            - np.array(spring_force(*p1, *minus, stiffness, rest, scratch))) / (2 * step)
-    np.testing.assert_allclose(numeric_p2, -analytic, rtol=1e-6, atol=1e-6 * stiffness)
+    by_p2 = central_difference(lambda p: spring_force(*p1, *p, stiffness, rest, scratch), p2)
+    np.testing.assert_allclose(by_p2, -analytic, rtol=1e-6, atol=1e-6 * stiffness)
