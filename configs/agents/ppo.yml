@@ -145,6 +145,29 @@ v2_ppo_full_moment_sde_kl:
   env: CiliaBot-v2
   description: as v2_ppo_full_moment_sde (base moments, +-40 N m, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
 
+v2_ppo_reduced3_rate_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBotRate-v2
+  description: as v2_ppo_reduced3_rate_sde (legs 1, 5, 9, target rates, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
+  env_kwargs: {actuated_legs: 3}
+
+v2_ppo_reduced5_rate_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBotRate-v2
+  description: as v2_ppo_reduced5_rate_sde (legs 1, 3, 5, 7, 9, target rates, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
+  env_kwargs: {actuated_legs: 5}
+
+v2_ppo_energy_rate_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBotRate-v2
+  description: as v2_ppo_energy_rate_sde (reward = speed - 0.01 x actuation power, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
+  env_kwargs: {ctrl_cost_weight: 0.01}
+
+v2_ppo_shear_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBotShear-v2
+  description: as v2_ppo_shear_sde (internal shear densities only, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
+
 v2_ppo_reduced3_rate_sde:
   <<: *v2_sde
   env: CiliaBotRate-v2
