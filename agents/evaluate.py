@@ -29,7 +29,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from cilia_gym.policies import MetachronalMomentPolicy, MetachronalShearPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy
 
-from .metrics import episode_metrics, robot_weight
+from .metrics import episode_metrics, leg_turns, robot_weight
 from .rllib_train import RLlibCheckpointPolicy, is_rllib_checkpoint
 from .train import make_env, read_env_spec, vecnormalize_path
 
@@ -129,7 +129,8 @@ def run_episode(env: gym.Env, policy: Predictor, seed: int, weight: float,
     metrics = episode_metrics(times, y_positions, step_work, lags, weight, ended_early=reason != "time limit",
                               basal_angles=angles)
     return {"seed": seed, **metrics, "episode_return": episode_return, "termination_reason": reason,
-            "mean_action": np.mean(actions, axis=0).round(4).tolist()}
+            "mean_action": np.mean(actions, axis=0).round(4).tolist(),
+            "leg_turns": leg_turns(angles).round(4).tolist()}
 
 
 def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
@@ -142,6 +143,7 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
     summary["fraction_ended_early"] = float(np.mean([row["ended_early"] for row in rows]))
     # which action dimensions the policy uses, and how hard (a policy that drives one leg shows it here)
     summary["mean_action"] = np.mean([row["mean_action"] for row in rows], axis=0).round(4).tolist()
+    summary["leg_turns"] = np.mean([row["leg_turns"] for row in rows], axis=0).round(4).tolist()
     return summary
 
 
@@ -193,6 +195,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
     lines += [f"| {name} | {summary[name]['mean']:.4g} ± {summary[name]['std']:.2g} |" for name in METRICS]
     lines.append(f"| fraction ended early | {summary['fraction_ended_early']:.2f} |")
     lines.append(f"| mean action per dimension | {' '.join(f'{a:.2f}' for a in summary['mean_action'])} |")
+    lines.append(f"| net turns per leg (1 = rearmost) | {' '.join(f'{a:.2f}' for a in summary['leg_turns'])} |")
     return "\n".join(lines)
 
 

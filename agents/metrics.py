@@ -107,6 +107,22 @@ def wave_order(time: ArrayLike, basal_angles_rad: ArrayLike, min_rate: float = M
             "turning_fraction": float(np.mean(turning))}
 
 
+def leg_turns(basal_angles_rad: ArrayLike) -> np.ndarray:
+    """Net rotation of each leg over an episode in turns, from basal angles ``(T+1, N)`` [rad]
+    sampled densely enough that no leg turns by pi between samples: (last - first) of the
+    unwrapped angle / 2 pi. Negative is the thesis gait's sense (Eq. 3.21 drives psi_i at
+    -omega); a leg that swings to and fro nets about 0.
+
+    It tells the legs that carry a gait from those that only jiggle: a passive leg gets no
+    moment about its base from the basal springs, whose forces act at the base point
+    (Eqs. 3.17-3.20), so it turns only as its base moves and its tip meets the terrain.
+    """
+    psi = np.unwrap(np.asarray(basal_angles_rad, dtype=float), axis=0)
+    if psi.ndim != 2 or psi.shape[0] < 2:
+        raise ValueError(f"leg_turns: expected (T+1, N) basal angles with T >= 1, got {psi.shape}")
+    return (psi[-1] - psi[0]) / (2.0 * np.pi)
+
+
 def robot_weight(config) -> float:
     """Total weight (body mass + N legs of density * length) * g of a SceneConfig [N]."""
     mass = config.body.mass + config.robot.legs * config.leg.density * config.leg.length

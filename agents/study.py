@@ -362,24 +362,37 @@ def placement_study(episodes: int, seed: int) -> str:
     """The thesis controller (rate mode) on k = 1, 2, 3, 5 (and all 9) actuated legs at the places of
     ``PLACEMENTS``, the others passive on the basal springs: which legs carry the gait?
     ``agents/results/placements.md``."""
-    header = "| k | placement | legs | " + " | ".join(label for _, label, _ in PLACEMENT_COLUMNS) + " | ended early |"
+    header = ("| k | placement | legs | " + " | ".join(label for _, label, _ in PLACEMENT_COLUMNS)
+              + " | net turns, driven legs | net turns, passive legs | ended early |")
     lines = [f"## Which legs to actuate: the thesis controller on k of 9 legs ({PLACEMENT_ENV})", "",
              f"`{PLACEMENT_ENV}` with `actuated_legs` = the listed legs (1 = rearmost), the others passive, "
-             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "",
+             f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes). Net turns: each leg's "
+             "net rotation over the episode (`agents.metrics.leg_turns`, negative in the gait's sense), "
+             "averaged over episodes, then the range over the driven and over the passive legs.", "",
              provenance(f"--placements --episodes {episodes} --seed {seed}"), "", header,
-             "|" + "---|" * (len(PLACEMENT_COLUMNS) + 4)]
+             "|" + "---|" * (len(PLACEMENT_COLUMNS) + 6)]
     for k, places in PLACEMENTS.items():
         for place, legs in places.items():
             _, summary = evaluate_policy_metrics(PLACEMENT_ENV, {"actuated_legs": legs}, "thesis", episodes, seed)
             cells = " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}"
                                for key, _, spec in PLACEMENT_COLUMNS)
+            turns = np.asarray(summary["leg_turns"])
+            passive = np.setdiff1d(np.arange(len(turns)), legs)
             lines.append(f"| {k} | {place} | {', '.join(str(leg + 1) for leg in legs)} | {cells} "
+                         f"| {_value_range(turns[legs])} | {_value_range(turns[passive])} "
                          f"| {summary['fraction_ended_early']:.2f} |")
             print(lines[-1], flush=True)
     text = "\n".join(lines) + "\n"
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "placements.md").write_text(text)
     return text
+
+
+def _value_range(values: np.ndarray) -> str:
+    """'lo to hi' of ``values`` (2 decimals), '-' if there are none."""
+    if values.size == 0:
+        return "-"
+    return f"{values.min():.2f}" if np.ptp(values) < 0.005 else f"{values.min():.2f} to {values.max():.2f}"
 
 
 PARETO_ENV = "CiliaBotRate-v2"

@@ -53,6 +53,9 @@ def test_named_policy_kwargs_reach_the_policy_and_bad_ones_are_named():
     # in rate mode the thesis controller is the constant action -omega / max_rate on every leg
     np.testing.assert_allclose(slow["mean_action"], [-0.25] * 9)
     np.testing.assert_allclose(fast["mean_action"], [-1.0] * 9)
+    # ... so every leg turns by about -omega t / 2 pi (the P-law tracks the rate to within 7 % here)
+    np.testing.assert_allclose(slow["leg_turns"], [-0.25 * 0.5 / (2 * np.pi)] * 9, rtol=0.07)
+    np.testing.assert_allclose(fast["leg_turns"], [-1.0 * 0.5 / (2 * np.pi)] * 9, rtol=0.07)
     with pytest.raises(ValueError, match="policy_kwargs.*'zero'"):
         evaluate.evaluate_policy_metrics("CiliaBotRate-v0", kwargs, "zero", 1, 0, policy_kwargs={"omega": 1.0})
 

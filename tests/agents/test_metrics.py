@@ -92,3 +92,13 @@ def test_episode_metrics_of_a_known_episode():
     assert result["ended_early"] == 1.0 and result["episode_seconds"] == pytest.approx(2.0)
     with pytest.raises(ValueError, match="T\\+1"):
         metrics.episode_metrics(time[:-1], time[:-1], np.full(40, 0.5), lags, weight=10.0, ended_early=False)
+
+
+def test_leg_turns_count_net_rotation_not_jiggle():
+    time, wave = synthetic_angles("wave")  # every leg at -0.5 rad/s for 20 s: -10 rad
+    assert metrics.leg_turns(wave) == pytest.approx(np.full(9, -10.0 / (2.0 * np.pi)))
+    assert np.all(np.abs(metrics.leg_turns(synthetic_angles("jitter")[1])) < 0.01)
+    wrapped = np.angle(np.exp(1j * wave))  # the env reports angles in (-pi, pi]
+    assert metrics.leg_turns(wrapped) == pytest.approx(metrics.leg_turns(wave))
+    with pytest.raises(ValueError, match="T\\+1"):
+        metrics.leg_turns(wave[:1])

@@ -142,3 +142,9 @@ def test_pareto_study_refuses_a_model_of_other_dynamics(tmp_path):
     (tmp_path / "env.json").write_text(json.dumps({"env_id": "CiliaBotShear-v2", "env_kwargs": {}}))
     with pytest.raises(ValueError, match="not on CiliaBotRate-v2's dynamics"):
         study.pareto_study([model], episodes=1, seed=0)
+
+
+def test_value_range_cells():
+    assert study._value_range(np.array([-1.5, -1.48])) == "-1.50 to -1.48"
+    assert study._value_range(np.array([0.281, 0.283])) == "0.28"
+    assert study._value_range(np.array([])) == "-"
