@@ -64,7 +64,8 @@ def report(args, info, ledger) -> None:
     for chunk in chunks:
         ends.update(chunk["ends"])
     integrator_steps = sum(c["integrator_steps"] for c in chunks)
-    done = steps >= args.steps and all(c["finished"] for c in chunks)
+    # a chunk stopped by a signal keeps whole-step counts, so the soak is done once they add up
+    done = steps >= args.steps
     lines = [f"{'Finished' if done else 'In progress (partial counts)'}: {steps:,} of {args.steps:,} env steps "
              f"of {args.env} in a native vector env of {ledger['num_envs']} robots, uniform random actions, "
              f"in {len(chunks)} chunk(s); {wall:.0f} s wall ({steps / max(wall, 1e-9):.0f} env steps/s), "
