@@ -24,6 +24,7 @@ import csv
 import json
 import re
 import shutil
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -205,11 +206,11 @@ def learning_curves(study: str, curves: list[Curve], out: Path, thesis_return: f
             axes.axhline(thesis_return, color="k", ls="--", lw=1, label="thesis controller")
     by_steps.set_xlabel("training timesteps")
     by_steps.set_ylabel("evaluation return (deterministic)")
-    by_hours.set_xlabel("training wall clock [h] (this machine, 2 cores)")
+    by_hours.set_xlabel("training wall clock [h] (this 2-core machine, shared with other jobs)")
     for axes in (by_steps, by_hours):
         axes.grid(alpha=0.3)
     by_steps.legend(fontsize=8)
-    figure.suptitle(f"{study}: {STUDIES[study].question}", fontsize=9)
+    figure.suptitle(textwrap.fill(f"{study}: {STUDIES[study].question}", 150), fontsize=9)
     figure.tight_layout()
     figure.savefig(out, dpi=110)
     return out
