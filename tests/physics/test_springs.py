@@ -47,3 +47,39 @@ def test_the_stiffness_matrix_matches_central_differences_of_the_force(p1):
     # the force on p1 depends on p1 - p2 only, so dF1/dp2 = -dF1/dp1
     by_p2 = central_difference(lambda p: spring_force(*p1, *p, stiffness, rest, scratch), p2)
     np.testing.assert_allclose(by_p2, -analytic, rtol=1e-6, atol=1e-6 * stiffness)
+
+
+def test_the_basal_springs_pass_no_moment_about_a_legs_pivot():
+    """Eqs. 3.17-3.20 act at the base point r_i(0, t) only: the springs' generalised forces
+    land on each leg's base position unknowns X(0), Y(0), none on the base tangent X'(0),
+    Y'(0) or further along the leg, and turning a leg about its base leaves them unchanged.
+    A leg with no base moment (a passive one) therefore gets no torque from its neighbours."""
+    from cilia_gym import build_scene
+    from cilia_gym.system import add_basal_springs, empty_interface, unpack_state
+
+    scene = build_scene("thesis")
+    model = scene.model
+    q_legs, _, body_q, _ = unpack_state(model, scene.y0)
+    shift = np.random.default_rng(0).uniform(-0.05, 0.05, (model.legs, 2))  # stretch the springs
+    q_legs[:, 0::4] += shift[:, :1]  # each leg moved rigidly, so its shape stays admissible
+    q_legs[:, 2::4] += shift[:, 1:]
+
+    def spring_forces(q):
+        leg_force, body_force = np.zeros_like(q), np.zeros(3)
+        add_basal_springs(model, q, body_q, leg_force, body_force, empty_interface(model, False, np.float64), False)
+        return leg_force
+
+    forces = spring_forces(q_legs)
+    assert np.all(np.abs(forces[:, [0, 2]]).max(axis=1) > 1.0)  # every leg is pushed or pulled at its base
+    assert np.all(forces[:, 1] == 0.0) and np.all(forces[:, 3:] == 0.0)
+    turned = q_legs.copy()
+    angle = 0.7  # every leg turned rigidly about its base point
+    for k in range(model.legs):
+        x, y = q_legs[k, 0::4], q_legs[k, 2::4]
+        dx, dy = x - x[0], y - y[0]
+        turned[k, 0::4] = x[0] + np.cos(angle) * dx - np.sin(angle) * dy
+        turned[k, 2::4] = y[0] + np.sin(angle) * dx + np.cos(angle) * dy
+        tx, ty = q_legs[k, 1::4], q_legs[k, 3::4]
+        turned[k, 1::4] = np.cos(angle) * tx - np.sin(angle) * ty
+        turned[k, 3::4] = np.sin(angle) * tx + np.cos(angle) * ty
+    np.testing.assert_array_equal(spring_forces(turned), forces)
