@@ -157,6 +157,11 @@ v2_ppo_reduced5_rate_sde_kl:
   description: as v2_ppo_reduced5_rate_sde (legs 1, 3, 5, 7, 9, target rates, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
   env_kwargs: {actuated_legs: 5}
 
+v2_ppo_reduced3_moment_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBotReduced-v2
+  description: as v2_ppo_reduced3_moment_sde (legs 1, 5, 9, base moments, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
+
 v2_ppo_energy_rate_sde_kl:
   <<: *v2_sde_kl
   env: CiliaBotRate-v2
