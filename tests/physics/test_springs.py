@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
+from cilia_gym import build_scene
 from cilia_gym.physics.springs import spring_force
+from cilia_gym.system import add_basal_springs, empty_interface, unpack_state
 
 
 def test_a_stretched_spring_pulls_its_end_back_and_a_compressed_one_pushes_it_out():
@@ -54,9 +56,6 @@ def test_the_basal_springs_pass_no_moment_about_a_legs_pivot():
     land on each leg's base position unknowns X(0), Y(0), none on the base tangent X'(0),
     Y'(0) or further along the leg, and turning a leg about its base leaves them unchanged.
     A leg with no base moment (a passive one) therefore gets no torque from its neighbours."""
-    from cilia_gym import build_scene
-    from cilia_gym.system import add_basal_springs, empty_interface, unpack_state
-
     scene = build_scene("thesis")
     model = scene.model
     q_legs, _, body_q, _ = unpack_state(model, scene.y0)
