@@ -188,6 +188,11 @@ class SpringsConfig(_Section):
     alpha_length: float = _param(1.0, "m", "L_α", "Initial length of S_α springs", POSITIVE)
     beta: float = _param(500.0, "N/m", "β", "Spring constant of S_β springs", POSITIVE)
     beta_length: float = _param(0.5, "m", "L_β", "Initial length of S_β springs", POSITIVE)
+    torsion: float = _param(0.0, "N m/rad", "k_t", "Stiffness of torsion springs between neighbouring legs' "
+                            "basal angles, E = k_t (1 - cos(ψ_i - ψ_{i+1} - φ_t)) (not in the thesis; 0 = the "
+                            "thesis model, see physics/torsion.py)", NONNEGATIVE)
+    torsion_lag: float = _param(90.0, "deg", "φ_t", "Rest value of ψ_i(0) - ψ_{i+1}(0) of the torsion springs "
+                                "(90 = the thesis initial state's lag, robot.phase_lag)", FINITE)
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,8 @@
 E = sum over legs [ 1/2 rho qdot^T M qdot + K_M/2 q^T B q - rho g int X ds (Eq. 3.11)
                     + lambda/2 (Vdot^2 + eta^2 V^2) (the penalty oscillator, Eq. 3.41) ]
     + 1/2 m |r_C dot|^2 + 1/2 I thetadot^2 - m g X_body (Eqs. 3.44, 3.46)
-    + sum over springs 1/2 k (gamma - L)^2 + contact penalty energy eps/2 depth^2.
+    + sum over springs 1/2 k (gamma - L)^2 + contact penalty energy eps/2 depth^2
+    (+ the basal torsion springs' k_t (1 - cos(psi_i - psi_{i+1} - phi_t)), physics/torsion.py).
 
 Without damping, friction, actuation and the 2 eta mu dissipator this is conserved; the
 internal shear energy -a int F kappa is included when the scene has shear.
@@ -51,6 +52,9 @@ def mechanical_energy(scene: Scene, y: np.ndarray) -> float:
             energy -= model.body_mass * model.gravity * body_q[0]
     if model.has_springs:
         energy += spring_energy(scene, q_legs, body_q)
+    if model.has_torsion:
+        psi = np.arctan2(q_legs[:, 3], q_legs[:, 1])
+        energy += model.torsion_stiffness * np.sum(1.0 - np.cos(psi[:-1] - psi[1:] - model.torsion_lag))
     if model.has_tip_contact:
         gaps = contact_gaps(model, np.ascontiguousarray(y))
         energy += 0.5 * model.contact_epsilon * np.sum(np.maximum(gaps, 0.0) ** 2)

@@ -258,6 +258,8 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         raise ConfigError("body.mode: a clamped leg base (leg.base = clamped) has no basal springs; expected 'none'")
     if config.controller.mode == "p_law" and clamped:
         raise ConfigError("controller.mode: the P-law acts on a free leg base; expected 'none' for a clamped base")
+    if config.springs.torsion > 0.0 and clamped:
+        raise ConfigError("springs.torsion: torsion springs turn a free leg base; expected 0 for a clamped base")
 
     q_legs = initial_leg_shapes(config, mesh)
     if config.initial.perturbation:
@@ -341,6 +343,9 @@ def build_scene(config: SceneConfig | str | None = None, overrides=None) -> Scen
         alpha_length=config.springs.alpha_length,
         beta=config.springs.beta,
         beta_length=config.springs.beta_length,
+        has_torsion=config.springs.torsion > 0.0,
+        torsion_stiffness=config.springs.torsion,
+        torsion_lag=float(np.radians(config.springs.torsion_lag)),
         body_mode=body_mode,
         body_mass=config.body.mass,
         body_inertia=inertia,

@@ -38,6 +38,7 @@ from .physics.filament import (
 )
 from .physics.inextensibility import add_inextensibility_penalty, subtract_mass_derivative
 from .physics.springs import spring_force
+from .physics.torsion import torsion_spring
 
 BODY_NONE = 0
 BODY_CLAMPED = 1
@@ -92,6 +93,9 @@ class Model(NamedTuple):
     alpha_length: float
     beta: float
     beta_length: float
+    has_torsion: bool  # basal torsion springs between neighbouring legs (physics/torsion.py; not in the thesis)
+    torsion_stiffness: float  # k [N m/rad]
+    torsion_lag: float  # rest value phi of psi_i(0) - psi_{i+1}(0) [rad]
     body_mode: int
     body_mass: float
     body_inertia: float
@@ -294,6 +298,8 @@ def evaluate(model, inputs, y, with_jacobian, contact_mode):  # noqa: C901 (one 
 
     if model.has_springs:
         add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq, with_jacobian)
+    if model.has_torsion:
+        add_basal_torsion(model, q_legs, leg_force, interface_dq, with_jacobian)
 
     if body == 3:
         add_body_inertial_terms(
@@ -401,6 +407,38 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
                     interface_dq.rows[0, row] -= stiffness[0, i]
                     interface_dq.rows[1, row] -= stiffness[1, i]
                     interface_dq.rows[2, row] -= drx * stiffness[0, i] + dry * stiffness[1, i]
+
+
+@njit(cache=True)
+def add_basal_torsion(model, q_legs, leg_force, interface_dq, with_jacobian):
+    """Torsion springs between the basal angles of legs i and i + 1 (physics/torsion.py).
+
+    The forces land on the base slopes X'(0) = q[1], Y'(0) = q[3] of both legs; the
+    derivatives go to the interface band, which neighbouring legs' base unknowns share.
+    """
+    p = model.interface.shape[0]
+    slope_a = np.empty(2)
+    slope_b = np.empty(2)
+    force = np.empty(4)
+    stiffness = np.empty((4, 4))
+    slots = np.empty(4, dtype=np.int64)
+    band, kl = interface_dq.band, interface_dq.kl
+    for k in range(model.legs - 1):
+        slope_a[0], slope_a[1] = q_legs[k, 1], q_legs[k, 3]
+        slope_b[0], slope_b[1] = q_legs[k + 1, 1], q_legs[k + 1, 3]
+        force[:] = 0.0
+        stiffness[:, :] = 0.0
+        torsion_spring(slope_a, slope_b, model.torsion_stiffness, model.torsion_lag, force, stiffness, with_jacobian)
+        leg_force[k, 1] += force[0]
+        leg_force[k, 3] += force[1]
+        leg_force[k + 1, 1] += force[2]
+        leg_force[k + 1, 3] += force[3]
+        if with_jacobian:
+            slots[0], slots[1] = k * p + 1, k * p + 3
+            slots[2], slots[3] = (k + 1) * p + 1, (k + 1) * p + 3
+            for i in range(4):
+                for j in range(4):
+                    band[slots[i], slots[j] - slots[i] + kl] += stiffness[i, j]
 
 
 @njit(cache=True)

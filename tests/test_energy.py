@@ -8,14 +8,16 @@ from cilia_gym.energy import mechanical_energy
 from cilia_gym.solver import RadauSolver
 
 
-@pytest.mark.parametrize("damping, mu", [(0.0, 0.0), (5.0, 0.0), (0.0, 50.0)])
-def test_energy_is_conserved_without_dissipation_and_decays_with_it(damping, mu):
+@pytest.mark.parametrize("damping, mu, torsion", [(0.0, 0.0, 0.0), (5.0, 0.0, 0.0), (0.0, 50.0, 0.0), (0.0, 0.0, 20.0)])
+def test_energy_is_conserved_without_dissipation_and_decays_with_it(damping, mu, torsion):
     """Springs, body and gravity on; terrain, actuation off. Viscous damping and the
-    penalty dissipator 2 eta mu (Eq. 3.42) are the only losses."""
+    penalty dissipator 2 eta mu (Eq. 3.42) are the only losses. The torsion springs
+    (physics/torsion.py) start 30 deg off their rest lag, so they do work."""
     scene = build_scene(
         "thesis",
         [f"leg.damping={damping}", f"penalty.mu={mu}", "terrain.enabled=false", "controller.mode=none",
-         "robot.initial_state=metachronal", "robot.legs=3", "leg.nodes=3", "initial.perturbation=0.05"],
+         "robot.initial_state=metachronal", "robot.legs=3", "leg.nodes=3", "initial.perturbation=0.05",
+         f"springs.torsion={torsion}", "springs.torsion_lag=60"],
     )
     solver = RadauSolver(scene.model, scene.inputs, 0.0, scene.y0, rtol=1e-6, atol=1e-9)
     states = solver.advance(0.5, np.linspace(0, 0.5, 11))

@@ -50,6 +50,20 @@ def test_robot_jacobian_on_the_friction_ramp_matches_finite_differences(thesis):
     assert np.max(np.abs(analytic - stepped) / scale) > 1e-3  # the ramp's terms are in it
 
 
+@pytest.mark.parametrize("penalty", ["global", "local"])
+def test_robot_jacobian_with_torsion_springs_matches_finite_differences(penalty):
+    """The torsion springs' terms couple neighbouring legs' base slopes in the interface band."""
+    overrides = ["springs.torsion_lag=60", f"penalty.mode={penalty}", "leg.nodes=9"]
+    scene = build_scene("thesis", overrides + ["springs.torsion=20"])
+    y = robot_states(scene)["moving"]
+    analytic = dense_jacobian(scene.model, scene.inputs, y)
+    numeric = finite_difference_jacobian(scene.model, scene.inputs, y)
+    scale = np.abs(numeric).max(axis=1, keepdims=True) + 1e-6
+    assert np.max(np.abs(analytic - numeric) / scale) < 1e-4
+    without = build_scene("thesis", overrides).model
+    assert np.max(np.abs(analytic - dense_jacobian(without, scene.inputs, y)) / scale) > 1e-3
+
+
 @pytest.fixture(scope="module", params=[5, 9])
 def local_penalty(request):
     """The thesis robot with one penalty constraint per element (the -v1/-v2 envs' mode),
