@@ -4,6 +4,7 @@
     python -m agents.study --collect runs/agents/ppo_full_rate_seed1 ...   # copy a run into agents/models/
     python -m agents.study --springs    # thesis controller on k legs against basal spring stiffness
     python -m agents.study --placements # thesis controller on k = 1, 2, 3 legs at different places
+    python -m agents.study --torsion    # thesis controller on k legs against basal torsion spring stiffness
     python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0 [...]   # runs' curves, also unfinished
     python -m agents.study --pareto [MODEL ...]   # the thesis controller's speed / CoT front against models
     python -m agents.study --updates RUN_DIR [...]  # PPO's update sizes (KL, clip fraction, std) along runs
@@ -374,18 +375,55 @@ def placement_study(episodes: int, seed: int) -> str:
              "|" + "---|" * (len(PLACEMENT_COLUMNS) + 6)]
     for k, places in PLACEMENTS.items():
         for place, legs in places.items():
-            _, summary = evaluate_policy_metrics(PLACEMENT_ENV, {"actuated_legs": legs}, "thesis", episodes, seed)
-            cells = " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}"
-                               for key, _, spec in PLACEMENT_COLUMNS)
-            turns = np.asarray(summary["leg_turns"])
-            passive = np.setdiff1d(np.arange(len(turns)), legs)
-            lines.append(f"| {k} | {place} | {', '.join(str(leg + 1) for leg in legs)} | {cells} "
-                         f"| {_value_range(turns[legs])} | {_value_range(turns[passive])} "
-                         f"| {summary['fraction_ended_early']:.2f} |")
+            lines.append(f"| {k} | {place} | {placement_cells(legs, {}, episodes, seed)} |")
             print(lines[-1], flush=True)
     text = "\n".join(lines) + "\n"
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "placements.md").write_text(text)
+    return text
+
+
+def placement_cells(legs: list[int], config_overrides: dict[str, Any], episodes: int, seed: int) -> str:
+    """The thesis controller on ``legs`` of ``PLACEMENT_ENV``: the legs (1 = rearmost),
+    ``PLACEMENT_COLUMNS``, the net turns of the driven and of the passive legs, and the
+    fraction of episodes ended early, as table cells."""
+    env_kwargs = {"actuated_legs": legs, **({"config_overrides": config_overrides} if config_overrides else {})}
+    _, summary = evaluate_policy_metrics(PLACEMENT_ENV, env_kwargs, "thesis", episodes, seed)
+    cells = " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}"
+                       for key, _, spec in PLACEMENT_COLUMNS)
+    turns = np.asarray(summary["leg_turns"])
+    passive = np.setdiff1d(np.arange(len(turns)), legs)
+    return (f"{', '.join(str(leg + 1) for leg in legs)} | {cells} | {_value_range(turns[legs])} "
+            f"| {_value_range(turns[passive])} | {summary['fraction_ended_early']:.2f}")
+
+
+#: torsion spring stiffnesses [N m/rad] (springs.torsion; 0 = the thesis robot) and the driven legs
+TORSION_STIFFNESSES = (0.0, 5.0, 10.0, 20.0, 50.0)
+TORSION_PLACEMENTS = {1: [4], 3: [0, 4, 8], 5: [0, 2, 4, 6, 8], 9: list(range(9))}
+
+
+def torsion_study(episodes: int, seed: int) -> str:
+    """The thesis controller on k = 1, 3, 5, 9 driven legs with basal torsion springs of
+    stiffness k_t between neighbouring legs (``springs.torsion``, physics/torsion.py; rest
+    lag 90 deg, the thesis start's): how far do the passive legs follow the driven ones?
+    ``agents/results/torsion.md``."""
+    header = ("| torsion k_t [N m/rad] | k | legs | " + " | ".join(label for _, label, _ in PLACEMENT_COLUMNS)
+              + " | net turns, driven legs | net turns, passive legs | ended early |")
+    lines = [f"## Basal torsion springs: the thesis controller on k of 9 legs ({PLACEMENT_ENV})", "",
+             f"`{PLACEMENT_ENV}` with `actuated_legs` = the listed legs (1 = rearmost) and `config_overrides` = "
+             "{springs.torsion: k_t} (torsion springs between neighbouring legs' basal angles, rest lag 90 deg; "
+             f"not in the thesis, whose k_t is 0), {episodes} episodes of 20 s from seed {seed} (mean ± std over "
+             "episodes). Net turns as in placements.md.", "",
+             provenance(f"--torsion --episodes {episodes} --seed {seed}"), "", header,
+             "|" + "---|" * (len(PLACEMENT_COLUMNS) + 6)]
+    for stiffness in TORSION_STIFFNESSES:
+        for k, legs in TORSION_PLACEMENTS.items():
+            overrides = {"springs.torsion": stiffness} if stiffness else {}
+            lines.append(f"| {stiffness:g} | {k} | {placement_cells(legs, overrides, episodes, seed)} |")
+            print(lines[-1], flush=True)
+    text = "\n".join(lines) + "\n"
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "torsion.md").write_text(text)
     return text
 
 
@@ -591,6 +629,7 @@ def main(argv: list[str] | None = None) -> None:
                         help="copy these agents.train output directories into agents/models/ and stop")
     parser.add_argument("--springs", action="store_true", help="run the spring-stiffness study and stop")
     parser.add_argument("--placements", action="store_true", help="run the leg-placement study and stop")
+    parser.add_argument("--torsion", action="store_true", help="run the basal torsion spring study and stop")
     parser.add_argument("--pareto", nargs="*", type=Path, metavar="MODEL",
                         help="the thesis controller's speed / CoT front against these models, and stop")
     parser.add_argument("--curve", nargs="+", type=Path, metavar="RUN_DIR",
@@ -605,6 +644,9 @@ def main(argv: list[str] | None = None) -> None:
         return
     if args.placements:
         print(placement_study(args.episodes, args.seed))
+        return
+    if args.torsion:
+        print(torsion_study(args.episodes, args.seed))
         return
     if args.pareto is not None:
         try:

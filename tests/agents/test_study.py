@@ -148,3 +148,14 @@ def test_value_range_cells():
     assert study._value_range(np.array([-1.5, -1.48])) == "-1.50 to -1.48"
     assert study._value_range(np.array([0.281, 0.283])) == "0.28"
     assert study._value_range(np.array([])) == "-"
+
+
+def test_the_torsion_study_drives_k_legs_of_an_env_with_torsion_springs():
+    for k, legs in study.TORSION_PLACEMENTS.items():
+        assert len(set(legs)) == k
+    assert study.TORSION_STIFFNESSES[0] == 0.0  # the thesis robot's row comes first
+    env = gym.make(study.PLACEMENT_ENV, actuated_legs=study.TORSION_PLACEMENTS[3],
+                   config_overrides={"springs.torsion": study.TORSION_STIFFNESSES[-1]})
+    model = env.unwrapped.scene.model
+    assert model.has_torsion and model.torsion_stiffness == study.TORSION_STIFFNESSES[-1]
+    assert env.action_space.shape == (3,)
