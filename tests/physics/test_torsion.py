@@ -5,6 +5,8 @@ import pytest
 
 from cilia_gym import build_scene
 from cilia_gym.config import ConfigError
+from cilia_gym.energy import angular_momentum
+from cilia_gym.scene import basal_angles
 from cilia_gym.solver import RadauSolver
 from cilia_gym.physics.torsion import torsion_spring
 from cilia_gym.system import add_basal_torsion, empty_interface, unpack_state
@@ -115,3 +117,16 @@ def test_one_driven_leg_turns_its_passive_neighbour_only_through_the_torsion_spr
         assert abs(turned[1]) < 0.2 * abs(turned[0])
     else:
         assert turned[1] < 0.8 * turned[0]
+
+
+def test_a_robot_in_the_air_keeps_its_angular_momentum_under_loaded_torsion_springs():
+    """Every spring starts 30 deg off its rest lag (moments of k_t sin 30 deg = 10 N m on
+    each leg); applied to one leg only, such a moment would change L by ~2 kg m^2/s here."""
+    scene = build_scene("thesis", ["terrain.enabled=false", "gravity.g=0", "leg.damping=0", "leg.internal_damping=1e-3",
+                                   "controller.mode=none", "springs.torsion=20", "springs.torsion_lag=60"])
+    times = np.linspace(0.0, 0.2, 5)
+    states = RadauSolver(scene.model, scene.inputs, 0.0, scene.y0, rtol=1e-8, atol=1e-10).advance(times[-1], times)
+    momentum = np.array([angular_momentum(scene, y) for y in states])
+    lags = -np.diff(basal_angles(scene.legs_state(states[-1])[0]))
+    assert np.all(np.abs(np.degrees(lags) - 90.0) > 1.0)  # the springs have turned the legs
+    assert np.max(np.abs(momentum - momentum[0])) < 1e-6 * 20.0 * np.sin(np.radians(30.0)) * times[-1]
