@@ -398,7 +398,7 @@ def placement_cells(legs: list[int], config_overrides: dict[str, Any], episodes:
 
 
 #: torsion spring stiffnesses [N m/rad] (springs.torsion; 0 = the thesis robot) and the driven legs
-TORSION_STIFFNESSES = (0.0, 5.0, 10.0, 20.0, 50.0)
+TORSION_STIFFNESSES = (0.0, 5.0, 10.0, 20.0, 50.0, 100.0)
 TORSION_PLACEMENTS = {1: [4], 3: [0, 4, 8], 5: [0, 2, 4, 6, 8], 9: list(range(9))}
 
 
