@@ -103,16 +103,14 @@ class Curve(NamedTuple):
 
 
 def common_evaluations(curves: list[Curve]) -> tuple[np.ndarray, np.ndarray]:
-    """Timesteps at which every seed was evaluated, and each seed's returns there (seeds,
-    timesteps). Runs may use different evaluation frequencies or lengths; without shared
-    timesteps the returns are interpolated onto the first seed's steps in the common range."""
-    shared = sorted(set.intersection(*(set(curve.timesteps.tolist()) for curve in curves)))
-    if shared:
-        steps = np.array(shared)
-    else:
-        low, high = max(c.timesteps[0] for c in curves), min(c.timesteps[-1] for c in curves)
-        first = curves[0].timesteps
-        steps = first[(first >= low) & (first <= high)]
+    """A grid of timesteps in the range every seed covers, and each seed's returns there
+    (seeds, timesteps). The grid is the evaluation steps of the seed with the fewest of them
+    in that range, and the other seeds are linearly interpolated onto it. Runs may use
+    different evaluation frequencies or lengths, and a resumed run evaluates at steps offset
+    from the resume point."""
+    low, high = max(c.timesteps[0] for c in curves), min(c.timesteps[-1] for c in curves)
+    in_range = [c.timesteps[(c.timesteps >= low) & (c.timesteps <= high)] for c in curves]
+    steps = min(in_range, key=len)
     return steps, np.array([np.interp(steps, curve.timesteps, curve.returns) for curve in curves])
 
 

@@ -100,7 +100,7 @@ def test_study_averages_phase_lags_over_seeds_on_the_circle():
     assert spread_over_seeds("forward_speed", [0.1, 0.3]) == pytest.approx(0.1)
 
 
-def test_study_mean_curve_uses_the_timesteps_all_seeds_share():
+def test_study_mean_curve_uses_the_sparsest_seeds_timesteps_in_their_common_range():
     from agents.study import Curve, common_evaluations
 
     coarse = Curve("seed0", np.array([10, 20, 30]), np.array([1.0, 2.0, 3.0]), np.zeros(3))
@@ -108,6 +108,12 @@ def test_study_mean_curve_uses_the_timesteps_all_seeds_share():
     steps, returns = common_evaluations([coarse, fine])
     assert steps.tolist() == [10, 20, 30]
     assert returns.tolist() == [[1.0, 2.0, 3.0], [10.0, 20.0, 30.0]]
+    # a run resumed at 23 evaluates at 33, 43, ...: the other seed is interpolated onto its steps
+    every_ten = Curve("seed0", np.array([10, 20, 30, 40]), np.array([1.0, 2.0, 3.0, 4.0]), np.zeros(4))
+    resumed = Curve("seed2", np.array([10, 20, 33, 43]), np.array([1.0, 2.0, 3.3, 4.3]), np.zeros(4))
+    steps, returns = common_evaluations([every_ten, resumed])
+    assert steps.tolist() == [10, 20, 33]
+    np.testing.assert_allclose(returns, [[1.0, 2.0, 3.3], [1.0, 2.0, 3.3]])
 
 
 def test_every_leg_placement_actuates_k_distinct_legs():
