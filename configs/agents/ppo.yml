@@ -158,6 +158,12 @@ v2_ppo_reduced3_torsion_rate_sde_kl:
   description: as v2_ppo_reduced3_rate_sde_kl (legs 1, 5, 9, target rates), with torsion springs of 20 N m/rad between neighbouring legs' basal angles (springs.torsion, not in the thesis), through which the driven legs turn the passive ones
   env_kwargs: {actuated_legs: 3, config_overrides: {springs.torsion: 20.0}}
 
+v2_ppo_reduced3_torsion50_rate_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBotRate-v2
+  description: as v2_ppo_reduced3_torsion_rate_sde_kl (legs 1, 5, 9, target rates), with stiffer torsion springs of 50 N m/rad, where the thesis controller's wave order is 0.98
+  env_kwargs: {actuated_legs: 3, config_overrides: {springs.torsion: 50.0}}
+
 v2_ppo_reduced5_rate_sde_kl:
   <<: *v2_sde_kl
   env: CiliaBotRate-v2

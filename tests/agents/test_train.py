@@ -39,6 +39,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_energy_rate_sde_kl": ("CiliaBotRate-v2", 9), "v2_ppo_shear_sde_kl": ("CiliaBotShear-v2", 27),
         "v2_ppo_reduced3_moment_sde_kl": ("CiliaBotReduced-v2", 3),
         "v2_ppo_reduced3_torsion_rate_sde_kl": ("CiliaBotRate-v2", 3),
+        "v2_ppo_reduced3_torsion50_rate_sde_kl": ("CiliaBotRate-v2", 3),
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
