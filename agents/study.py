@@ -324,6 +324,14 @@ def provenance(arguments: str, program: str = "agents.study") -> str:
     return f"Written by `python -m {program} {arguments}` on {now} at commit {git_commit()}."
 
 
+def write_table(name: str, lines: list[str]) -> str:
+    """Write ``lines`` to ``agents/results/<name>`` and return the text."""
+    text = "\n".join(lines) + "\n"
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / name).write_text(text)
+    return text
+
+
 def spring_study(episodes: int, seed: int) -> str:
     """The thesis controller (rate mode) on k evenly spaced legs, the others passive, with
     both basal spring constants (leg-leg alpha, leg-body beta; thesis 500 N/m) scaled
@@ -339,10 +347,7 @@ def spring_study(episodes: int, seed: int) -> str:
         _, summary = evaluate_policy_metrics(SPRING_ENV, env_kwargs, "thesis", episodes, seed)
         lines.append(f"| {legs} | {stiffness:g} | {metric_cells(summary)} | {summary['fraction_ended_early']:.2f} |")
         print(lines[-1], flush=True)
-    text = "\n".join(lines) + "\n"
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "springs.md").write_text(text)
-    return text
+    return write_table("springs.md", lines)
 
 
 #: where k actuated legs sit (leg indices; leg 1 is the rearmost, leg 9 the front one)
@@ -375,10 +380,7 @@ def placement_study(episodes: int, seed: int) -> str:
         for place, legs in places.items():
             lines.append(f"| {k} | {place} | {placement_cells(legs, {}, episodes, seed)} |")
             print(lines[-1], flush=True)
-    text = "\n".join(lines) + "\n"
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "placements.md").write_text(text)
-    return text
+    return write_table("placements.md", lines)
 
 
 def placement_cells(legs: list[int], config_overrides: dict[str, Any], episodes: int, seed: int) -> str:
@@ -419,10 +421,7 @@ def torsion_study(episodes: int, seed: int) -> str:
             overrides = {"springs.torsion": stiffness} if stiffness else {}
             lines.append(f"| {stiffness:g} | {k} | {placement_cells(legs, overrides, episodes, seed)} |")
             print(lines[-1], flush=True)
-    text = "\n".join(lines) + "\n"
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "torsion.md").write_text(text)
-    return text
+    return write_table("torsion.md", lines)
 
 
 def _value_range(values: np.ndarray) -> str:
