@@ -44,6 +44,8 @@ BODY_NONE = 0
 BODY_CLAMPED = 1
 BODY_FREE = 2
 
+BASE_SLOPES = (1, 3)  # local indices of X'(0), Y'(0), where base moments act (Eq. 3.25)
+
 
 class Model(NamedTuple):
     """Everything the kernels need about a scene (built by :mod:`cilia_gym.scene`)."""
@@ -413,29 +415,25 @@ def add_basal_springs(model, q_legs, body_q, leg_force, body_force, interface_dq
 def add_basal_torsion(model, q_legs, leg_force, interface_dq, with_jacobian):
     """Torsion springs between the basal angles of legs i and i + 1 (physics/torsion.py).
 
-    The forces land on the base slopes X'(0) = q[1], Y'(0) = q[3] of both legs; the
-    derivatives go to the interface band, which neighbouring legs' base unknowns share.
+    The forces land on the base slopes X'(0), Y'(0) of both legs; the derivatives go to the
+    interface band, which neighbouring legs' base unknowns share.
     """
     p = model.interface.shape[0]
-    slope_a = np.empty(2)
-    slope_b = np.empty(2)
+    sx, sy = BASE_SLOPES
     force = np.empty(4)
     stiffness = np.empty((4, 4))
-    slots = np.empty(4, dtype=np.int64)
     band, kl = interface_dq.band, interface_dq.kl
     for k in range(model.legs - 1):
-        slope_a[0], slope_a[1] = q_legs[k, 1], q_legs[k, 3]
-        slope_b[0], slope_b[1] = q_legs[k + 1, 1], q_legs[k + 1, 3]
         force[:] = 0.0
         stiffness[:, :] = 0.0
-        torsion_spring(slope_a, slope_b, model.torsion_stiffness, model.torsion_lag, force, stiffness, with_jacobian)
-        leg_force[k, 1] += force[0]
-        leg_force[k, 3] += force[1]
-        leg_force[k + 1, 1] += force[2]
-        leg_force[k + 1, 3] += force[3]
+        torsion_spring(q_legs[k, sx], q_legs[k, sy], q_legs[k + 1, sx], q_legs[k + 1, sy], model.torsion_stiffness,
+                       model.torsion_lag, force, stiffness, with_jacobian)
+        leg_force[k, sx] += force[0]
+        leg_force[k, sy] += force[1]
+        leg_force[k + 1, sx] += force[2]
+        leg_force[k + 1, sy] += force[3]
         if with_jacobian:
-            slots[0], slots[1] = k * p + 1, k * p + 3
-            slots[2], slots[3] = (k + 1) * p + 1, (k + 1) * p + 3
+            slots = (k * p + sx, k * p + sy, (k + 1) * p + sx, (k + 1) * p + sy)
             for i in range(4):
                 for j in range(4):
                     band[slots[i], slots[j] - slots[i] + kl] += stiffness[i, j]
@@ -613,9 +611,6 @@ def rhs_in_mode(model, inputs, y, contact_mode):
         for a in range(3):
             out[nq + model.legs * free + a] = evaluation.body_force[a] / body_inertia(model.body_mass, model.body_inertia, a)
     return out
-
-
-BASE_SLOPES = (1, 3)  # local indices of X'(0), Y'(0), where base moments act (Eq. 3.25)
 
 
 class BaseActuationJacobian(NamedTuple):

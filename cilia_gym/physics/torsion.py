@@ -30,32 +30,31 @@ def angle_gradient(xs, ys):
     return -ys / r2, xs / r2
 
 
-@njit(cache=True)
-def angle_hessian(xs, ys, out):
-    """d^2 psi / d(X', Y')^2 into the 2 x 2 ``out``."""
+@njit(cache=True, inline="always")
+def add_angle_hessian(out, offset, weight, xs, ys):
+    """Add ``weight`` d^2 psi / d(X', Y')^2 to the 2 x 2 block of ``out`` at (offset, offset)."""
     r4 = (xs * xs + ys * ys) ** 2
-    out[0, 0] = 2.0 * xs * ys / r4
-    out[0, 1] = (ys * ys - xs * xs) / r4
-    out[1, 0] = out[0, 1]
-    out[1, 1] = -2.0 * xs * ys / r4
+    diagonal = 2.0 * xs * ys / r4
+    off_diagonal = (ys * ys - xs * xs) / r4
+    out[offset, offset] += weight * diagonal
+    out[offset, offset + 1] += weight * off_diagonal
+    out[offset + 1, offset] += weight * off_diagonal
+    out[offset + 1, offset + 1] -= weight * diagonal
 
 
 @njit(cache=True)
-def torsion_spring(slope_a, slope_b, stiffness, rest_lag, force, dforce_dq, with_jacobian):
+def torsion_spring(xa, ya, xb, yb, stiffness, rest_lag, force, dforce_dq, with_jacobian):
     """One spring between legs a and b (a = i, b = i + 1).
 
-    ``slope_a``, ``slope_b``: (X'(0), Y'(0)) of each leg. Adds the generalised forces to
-    ``force`` (4,) = (a's X', a's Y', b's X', b's Y') and, with the Jacobian, dF/dq to
-    ``dforce_dq`` (4, 4) in the same order. Returns the energy E_i.
+    ``xa, ya`` and ``xb, yb``: the base slopes (X'(0), Y'(0)) of each leg. Adds the
+    generalised forces to ``force`` (4,) = (a's X', a's Y', b's X', b's Y') and, with the
+    Jacobian, dF/dq to ``dforce_dq`` (4, 4) in the same order. Returns the energy E_i.
     """
-    psi_a = np.arctan2(slope_a[1], slope_a[0])
-    psi_b = np.arctan2(slope_b[1], slope_b[0])
-    deflection = psi_a - psi_b - rest_lag
+    deflection = np.arctan2(ya, xa) - np.arctan2(yb, xb) - rest_lag
     d_energy = stiffness * np.sin(deflection)  # dE / d(psi_a - psi_b)
-    gradient = np.empty(4)
-    gradient[0], gradient[1] = angle_gradient(slope_a[0], slope_a[1])
-    gx, gy = angle_gradient(slope_b[0], slope_b[1])
-    gradient[2], gradient[3] = -gx, -gy  # d(psi_a - psi_b)/dq
+    gax, gay = angle_gradient(xa, ya)
+    gbx, gby = angle_gradient(xb, yb)
+    gradient = (gax, gay, -gbx, -gby)  # d(psi_a - psi_b)/dq
     for i in range(4):
         force[i] -= d_energy * gradient[i]
     if with_jacobian:
@@ -63,13 +62,6 @@ def torsion_spring(slope_a, slope_b, stiffness, rest_lag, force, dforce_dq, with
         for i in range(4):
             for j in range(4):
                 dforce_dq[i, j] -= dd_energy * gradient[i] * gradient[j]
-        hessian = np.empty((2, 2))
-        angle_hessian(slope_a[0], slope_a[1], hessian)
-        for i in range(2):
-            for j in range(2):
-                dforce_dq[i, j] -= d_energy * hessian[i, j]
-        angle_hessian(slope_b[0], slope_b[1], hessian)
-        for i in range(2):
-            for j in range(2):
-                dforce_dq[2 + i, 2 + j] += d_energy * hessian[i, j]
+        add_angle_hessian(dforce_dq, 0, -d_energy, xa, ya)
+        add_angle_hessian(dforce_dq, 2, d_energy, xb, yb)
     return stiffness * (1.0 - np.cos(deflection))

@@ -16,7 +16,7 @@ STIFFNESS, LAG = 20.0, np.radians(90.0)
 
 def spring(slopes, with_jacobian=False):
     force, jacobian = np.zeros(4), np.zeros((4, 4))
-    energy = torsion_spring(slopes[:2].copy(), slopes[2:].copy(), STIFFNESS, LAG, force, jacobian, with_jacobian)
+    energy = torsion_spring(*slopes, STIFFNESS, LAG, force, jacobian, with_jacobian)
     return energy, force, jacobian
 
 
