@@ -55,16 +55,22 @@ def cantilever_gravity():
 
 
 _INTERRUPTED_LOOP = """
-import faulthandler, os, signal, threading
+import faulthandler, os, signal, threading, time
 faulthandler.enable()
+# a process that a non-interactive shell starts in the background inherits SIGINT as
+# ignored, and Python then installs no KeyboardInterrupt handler: the Ctrl-C would be lost
+signal.signal(signal.SIGINT, signal.default_int_handler)
 {setup}
 step()  # compiles or loads the kernels before the clock starts
 threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
 steps = 0
+deadline = time.monotonic() + 120.0
 try:
-    while True:
+    while time.monotonic() < deadline:
         step()
         steps += 1
+    print("no KeyboardInterrupt within 120 s after", steps, "steps", flush=True)
+    raise SystemExit(3)
 except KeyboardInterrupt:
     print("interrupted after", steps, "steps", flush=True)
 step()
@@ -77,7 +83,8 @@ def run_interrupted():
     """Run ``setup`` (Python code that defines ``step()``) in a fresh process, call
     ``step()`` in a loop, send that process a SIGINT (Ctrl-C) 0.5 s into the loop and call
     ``step()`` once more after the ``KeyboardInterrupt``: the ``CompletedProcess`` (a crash
-    shows as a negative return code and faulthandler's traceback on stderr)."""
+    shows as a negative return code and faulthandler's traceback on stderr, a lost signal as
+    return code 3 after 120 s)."""
     def run(setup: str) -> subprocess.CompletedProcess:
         script = _INTERRUPTED_LOOP.format(setup=textwrap.dedent(setup))
         return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)

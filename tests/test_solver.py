@@ -54,5 +54,5 @@ def test_ctrl_c_during_advance_raises_keyboard_interrupt_and_keeps_the_solver(ru
         def step():
             solver.advance(solver.t + 0.05)
     """)
-    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.returncode == 0, result.stdout + result.stderr[-2000:]
     assert "interrupted after" in result.stdout and "stepped again" in result.stdout

@@ -252,5 +252,5 @@ def test_ctrl_c_during_a_step_raises_keyboard_interrupt_and_keeps_the_episode(ru
             if any(env.step(env.action_space.sample())[2:4]):
                 env.reset()
     """)
-    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.returncode == 0, result.stdout + result.stderr[-2000:]
     assert "interrupted after" in result.stdout and "stepped again" in result.stdout

@@ -124,5 +124,5 @@ def test_ctrl_c_during_a_batched_step_raises_keyboard_interrupt_and_keeps_the_ro
         def step():
             vec.step(vec.action_space.sample())
     """)
-    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.returncode == 0, result.stdout + result.stderr[-2000:]
     assert "interrupted after" in result.stdout and "stepped again" in result.stdout
