@@ -34,9 +34,12 @@ import importlib.util
 import inspect
 import json
 import re
+import signal
 import sys
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
@@ -282,6 +285,26 @@ def _prepend_evaluations(path: Path, earlier: dict[str, np.ndarray]) -> None:
                       for key, values in earlier.items()})
 
 
+@contextmanager
+def _sigterm_as_ctrl_c() -> Iterator[None]:
+    """Within the block, SIGTERM raises ``KeyboardInterrupt`` as Ctrl-C does, so that a run
+    stopped by ``kill`` or by a scheduler saves its checkpoint too. (A job that a
+    non-interactive shell starts in the background ignores SIGINT, so there SIGTERM is the
+    signal that stops it cleanly.) Only the main thread can set handlers: elsewhere, none."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _save_checkpoint(model: PPO, train_env: VecEnv, directory: Path) -> Path:
     """Save the model (and its VecNormalize statistics) as CheckpointCallback names its
     files, so that ``--resume`` takes it; the path of the model file."""
@@ -419,7 +442,8 @@ def train(
 
     started = time.perf_counter()
     try:
-        model.learn(total_timesteps - start_timesteps, callback=callbacks, reset_num_timesteps=resume is None)
+        with _sigterm_as_ctrl_c():
+            model.learn(total_timesteps - start_timesteps, callback=callbacks, reset_num_timesteps=resume is None)
     except KeyboardInterrupt:
         if earlier_evaluations is not None:
             _prepend_evaluations(out_dir / "eval" / "evaluations.npz", earlier_evaluations)

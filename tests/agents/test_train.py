@@ -1,7 +1,9 @@
 """agents/train.py: the study configs, PPO training on the native vector env, and resuming."""
 
 import json
+import os
 import shutil
+import signal
 
 import gymnasium as gym
 import numpy as np
@@ -176,6 +178,26 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes(tiny_config, tmp_path, capsys):
                           checkpoint_freq=10_000)
     assert resumed.num_timesteps == 256
     assert np.load(out / "eval" / "evaluations.npz")["timesteps"].tolist() == [128, 256]
+
+
+@pytest.mark.slow
+def test_sigterm_saves_a_checkpoint_as_ctrl_c_does(tiny_config, tmp_path, capsys):
+    config = tmp_path / "tiny.yaml"
+    config.write_text(yaml.safe_dump(tiny_config))
+    out = tmp_path / "run"
+    before = signal.getsignal(signal.SIGTERM)
+
+    def terminate(num_timesteps, mean_return):
+        os.kill(os.getpid(), signal.SIGTERM)  # as a scheduler's stop
+        return True
+
+    with pytest.raises(KeyboardInterrupt, match="SIGTERM"):
+        train.train(config, seed=0, out=out, eval_freq=128, eval_episodes=1, checkpoint_freq=10_000,
+                    after_evaluation=terminate)
+    checkpoint = out / "checkpoints" / "ppo_128_steps.zip"
+    assert f"--resume {checkpoint}" in capsys.readouterr().err
+    assert PPO.load(checkpoint).num_timesteps == 128
+    assert signal.getsignal(signal.SIGTERM) is before  # the handler lives only while training
 
 
 @pytest.mark.slow
