@@ -6,6 +6,8 @@
 Episode i is reset with seed S + i. A model is loaded with ``PPO.load``, with the
 VecNormalize statistics saved beside it (observations normalised, as in training) and, by
 default, the env id and kwargs of its ``env.json``; ``--env-kwargs`` overrides single kwargs.
+A model trained as a residual on a reference controller (:mod:`agents.residual`, recorded in
+``env.json``) acts through that controller, as in training.
 An RLlib checkpoint directory (:mod:`agents.rllib_train`, the Ray extra) is evaluated the
 same way, with its saved observation filter.
 DIR gets ``episodes.csv`` (one row per episode), ``summary.json`` and, with ``--video``,
@@ -30,8 +32,9 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from cilia_gym.policies import MetachronalMomentPolicy, MetachronalShearPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy
 
 from .metrics import episode_metrics, leg_turns, robot_weight
+from .residual import ResidualPolicy
 from .rllib_train import RLlibCheckpointPolicy, is_rllib_checkpoint
-from .train import make_env, read_env_spec, vecnormalize_path
+from .train import make_env, read_env_spec, read_residual, vecnormalize_path
 
 NAMED_POLICIES = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": RandomPolicy,
                   "metachronal_moment": MetachronalMomentPolicy, "metachronal_shear": MetachronalShearPolicy}
@@ -82,7 +85,8 @@ def _model_path(policy: str) -> Path:
 def load_policy(policy: str, env: gym.Env, env_id: str, env_kwargs: dict[str, Any], seed: int,
                 policy_kwargs: dict[str, Any] | None = None) -> Predictor:
     """A named reference policy for ``env`` (constructed with ``policy_kwargs``, e.g.
-    ``{"omega": 1.0}`` for the thesis controller), or the PPO model at path ``policy``."""
+    ``{"omega": 1.0}`` for the thesis controller), or the PPO model at path ``policy``
+    (through its reference controller when it was trained as a residual on one)."""
     if policy in NAMED_POLICIES:
         if policy == "random":
             policy_kwargs = {"seed": seed, **(policy_kwargs or {})}
@@ -101,6 +105,9 @@ def load_policy(policy: str, env: gym.Env, env_id: str, env_kwargs: dict[str, An
     if statistics.is_file():
         normalizer = VecNormalize.load(str(statistics), DummyVecEnv([lambda: make_env(env_id, **env_kwargs)]))
         normalizer.training, normalizer.norm_reward = False, False
+    residual = read_residual(path)
+    if residual is not None:
+        return ResidualPolicy(NormalizedModelPolicy(model, normalizer), residual, env)
     return NormalizedModelPolicy(model, normalizer)
 
 
@@ -185,8 +192,9 @@ def evaluate_policy_metrics(
             write_gif(frames[::video_stride], Path(video), env.unwrapped.metadata["render_fps"] / video_stride)
     finally:
         env.close()
+    residual = predictor.residual._asdict() if isinstance(predictor, ResidualPolicy) else None
     summary = {"policy": policy, "policy_kwargs": policy_kwargs or {}, "env_id": env_id, "env_kwargs": env_kwargs,
-               "seed": seed, **summarize(rows)}
+               "residual": residual, "seed": seed, **summarize(rows)}
     return rows, summary
 
 

@@ -9,7 +9,8 @@ is the env id), ``description``, ``n_envs``, ``n_timesteps``, ``normalize`` (boo
 string/dict of VecNormalize kwargs), ``env_kwargs``, ``monitor_kwargs``, ``policy_kwargs``
 (a string such as ``"dict(net_arch=dict(pi=[64], vf=[64]))"``, evaluated with
 ``nn``/``th`` = torch.nn/torch in scope), ``lin_<x>`` schedules for
-``learning_rate``/``clip_range``/``clip_range_vf``; every other key goes to ``PPO(...)``.
+``learning_rate``/``clip_range``/``clip_range_vf``, and ``residual`` (PPO learns a correction
+to a reference controller, :mod:`agents.residual`); every other key goes to ``PPO(...)``.
 Entries whose key starts with ``_`` are templates for anchors, not studies.
 
 Ids with a native vector env (the ``-v1`` ids) train on it: ``n_envs`` robots in one
@@ -17,7 +18,7 @@ process, stepped in parallel over the cores (:class:`cilia_gym.envs.CiliaBotVecE
 others on SB3's ``SubprocVecEnv``.
 
 DIR (default ``runs/agents/<study>_seed<S>``) gets ``model.zip``, ``vecnormalize.pkl``,
-``env.json`` (env id and kwargs), ``config.yml`` (the study's entry with the anchors
+``env.json`` (env id and kwargs, and the residual's reference policy), ``config.yml`` (the study's entry with the anchors
 resolved and the env named: ``load_hyperparams`` reads it back), ``args.yml`` (this call's
 arguments), ``train_summary.json`` (with the git
 commit and package versions), ``monitor/`` (training episodes), ``eval_monitor/``, ``eval/``
@@ -60,6 +61,8 @@ import cilia_gym  # noqa: F401  (registers the environments, also in subprocesse
 from cilia_gym.envs import CiliaBotVecEnv
 from cilia_gym.envs.registration import VECTOR_ENTRY_POINT
 
+from .residual import Residual, ResidualVecEnv, parse_residual
+
 ENV_SPEC_FILE = "env.json"
 RUNS_DIR = Path("runs/agents")
 #: Episode-end info entries written to the monitor CSVs unless the YAML sets monitor_kwargs.
@@ -85,6 +88,7 @@ class Hyperparams:
     model_kwargs: dict[str, Any]  # PPO(...) arguments, schedules and policy_kwargs built
     raw: dict[str, Any] = field(repr=False)  # the entry as written in the file (anchors merged)
     description: str = ""
+    residual: Residual | None = None  # None: PPO's action goes to the env as it is
 
 
 @dataclass
@@ -149,6 +153,11 @@ def load_hyperparams(path: str | Path, study: str | None = None) -> Hyperparams:
     if normalize_kwargs is not None and "gamma" in entry:
         normalize_kwargs["gamma"] = entry["gamma"]  # as rl-zoo3: return normalisation uses the PPO discount
     env_kwargs = dict(entry.pop("env_kwargs", None) or {})
+    residual = None
+    if "residual" in entry:
+        residual = parse_residual(entry.pop("residual"), f"{source}: {env_id}")
+        if gym.spec(env_id).vector_entry_point != VECTOR_ENTRY_POINT:
+            raise ValueError(f"{source}: {env_id}: residual: needs an env id with a native vector env (-v1, -v2)")
     monitor_kwargs = entry.pop("monitor_kwargs", {"info_keywords": MONITOR_INFO_KEYWORDS})
     if isinstance(monitor_kwargs, str):
         monitor_kwargs = _evaluate_python(monitor_kwargs, "monitor_kwargs", source)
@@ -162,7 +171,7 @@ def load_hyperparams(path: str | Path, study: str | None = None) -> Hyperparams:
         raise ValueError(f"{source}: {env_id}: unknown PPO hyperparameters: {', '.join(unknown)}")
     entry.setdefault("device", "cpu")
     return Hyperparams(source, study if "env" in raw else source.stem, env_id, n_envs, n_timesteps, normalize_kwargs,
-                       env_kwargs, dict(monitor_kwargs), entry, raw, description)
+                       env_kwargs, dict(monitor_kwargs), entry, raw, description, residual)
 
 
 def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
@@ -181,16 +190,30 @@ def vecnormalize_path(model_path: str | Path) -> Path:
     return model_path.with_name("vecnormalize.pkl")
 
 
-def read_env_spec(model_path: str | Path) -> tuple[str, dict[str, Any]] | None:
-    """(env id, env kwargs) a model was trained on, from ``env.json`` in the model's
-    directory or its parent (for ``best/`` and ``checkpoints/``); None when there is none."""
+def _env_spec(model_path: str | Path) -> tuple[dict[str, Any], Path] | None:
+    """The ``env.json`` of a model's run (in the model's directory or its parent, for
+    ``best/`` and ``checkpoints/``) and its path; None when there is none."""
     model_path = Path(model_path)
     for directory in (model_path.parent, model_path.parent.parent):
         spec_file = directory / ENV_SPEC_FILE
         if spec_file.is_file():
-            spec = json.loads(spec_file.read_text())
-            return spec["env_id"], spec["env_kwargs"]
+            return json.loads(spec_file.read_text()), spec_file
     return None
+
+
+def read_env_spec(model_path: str | Path) -> tuple[str, dict[str, Any]] | None:
+    """(env id, env kwargs) a model was trained on; None without ``env.json``."""
+    found = _env_spec(model_path)
+    return None if found is None else (found[0]["env_id"], found[0]["env_kwargs"])
+
+
+def read_residual(model_path: str | Path) -> Residual | None:
+    """The reference policy a model's actions correct (:mod:`agents.residual`); None for a
+    model whose actions go to the env as they are."""
+    found = _env_spec(model_path)
+    if found is None or found[0].get("residual") is None:
+        return None
+    return parse_residual(found[0]["residual"], str(found[1]))
 
 
 class _ProgressBar(BaseCallback):
@@ -249,7 +272,10 @@ def _vec_env(hp: Hyperparams, n_envs: int, seed: int, monitor_dir: Path, append:
         # VecMonitor always starts a new file: a resumed run writes its own beside the first
         name = "vec" if not append else f"vec_resumed_{time.strftime('%Y%m%d_%H%M%S')}"
         keywords = hp.monitor_kwargs.get("info_keywords", MONITOR_INFO_KEYWORDS)
-        return VecMonitor(venv, filename=str(monitor_dir / name), info_keywords=tuple(keywords))
+        monitored = VecMonitor(venv, filename=str(monitor_dir / name), info_keywords=tuple(keywords))
+        if hp.residual is None:
+            return monitored
+        return ResidualVecEnv(monitored, hp.residual, venv.vector.env)
     return make_vec_env(
         partial(make_env, hp.env_id), n_envs=n_envs, seed=seed, env_kwargs=hp.env_kwargs,
         monitor_dir=str(monitor_dir), monitor_kwargs={**hp.monitor_kwargs, "override_existing": not append},
@@ -374,7 +400,10 @@ def train(
     total_timesteps = int(timesteps or hp.n_timesteps)
     out_dir = Path(out) if out is not None else RUNS_DIR / f"{hp.study}_seed{seed}"
     (out_dir / "best").mkdir(parents=True, exist_ok=True)
-    (out_dir / ENV_SPEC_FILE).write_text(json.dumps({"env_id": hp.env_id, "env_kwargs": hp.env_kwargs}, indent=2))
+    env_spec = {"env_id": hp.env_id, "env_kwargs": hp.env_kwargs}
+    if hp.residual is not None:
+        env_spec["residual"] = hp.residual._asdict()
+    (out_dir / ENV_SPEC_FILE).write_text(json.dumps(env_spec, indent=2))
     # the entry with its env named, so that load_hyperparams(config.yml) rebuilds this run's hyperparameters
     (out_dir / "config.yml").write_text(yaml.safe_dump({hp.study: {"env": hp.env_id, **hp.raw}}, sort_keys=False))
     arguments = {"config": str(hp.source), "study": hp.study, "seed": seed, "timesteps": timesteps,
@@ -461,6 +490,7 @@ def train(
         train_env.save(str(out_dir / "vecnormalize.pkl"))
     summary = {
         "config": str(hp.source), "study": hp.study, "env_id": hp.env_id, "env_kwargs": hp.env_kwargs, "hyperparams": hp.raw,
+        "residual": None if hp.residual is None else hp.residual._asdict(),
         "seed": seed, "n_envs": n_envs, "resumed_from": str(resume) if resume is not None else None,
         "start_timesteps": start_timesteps, "num_timesteps": model.num_timesteps,
         # from timestep 0 when the earlier run's time is known, else this segment's only

@@ -186,6 +186,30 @@ v2_ppo_shear_sde_kl:
   env: CiliaBotShear-v2
   description: as v2_ppo_shear_sde (internal shear densities only, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
 
+# residual policy learning (agents/residual.py): PPO's action corrects the thesis controller's,
+# clip(-0.5 + a, -1, 1), so training starts from its travelling wave instead of from rest; the
+# env and reward are unchanged, the hyperparameters are _v2_sde_kl's
+_v2_residual: &v2_residual
+  <<: *v2_sde_kl
+  residual: {policy: thesis, policy_kwargs: {omega: 0.5}, scale: 1.0}
+
+v2_ppo_reduced3_torsion50_rate_residual:
+  <<: *v2_residual
+  env: CiliaBotRate-v2
+  description: as v2_ppo_reduced3_torsion50_rate_sde_kl (legs 1, 5, 9, target rates, 50 N m/rad torsion springs), PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: 3, config_overrides: {springs.torsion: 50.0}}
+
+v2_ppo_full_rate_residual:
+  <<: *v2_residual
+  env: CiliaBotRate-v2
+  description: as v2_ppo_full_rate_sde_kl (all 9 legs, target rates), PPO learning a residual on the thesis controller
+
+v2_ppo_energy_rate_residual:
+  <<: *v2_residual
+  env: CiliaBotRate-v2
+  description: as v2_ppo_energy_rate_sde_kl (reward = speed - 0.01 x actuation power), PPO learning a residual on the thesis controller
+  env_kwargs: {ctrl_cost_weight: 0.01}
+
 v2_ppo_reduced3_rate_sde:
   <<: *v2_sde
   env: CiliaBotRate-v2

@@ -42,6 +42,8 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_reduced3_moment_sde_kl": ("CiliaBotReduced-v2", 3),
         "v2_ppo_reduced3_torsion_rate_sde_kl": ("CiliaBotRate-v2", 3),
         "v2_ppo_reduced3_torsion50_rate_sde_kl": ("CiliaBotRate-v2", 3),
+        "v2_ppo_reduced3_torsion50_rate_residual": ("CiliaBotRate-v2", 3),
+        "v2_ppo_full_rate_residual": ("CiliaBotRate-v2", 9), "v2_ppo_energy_rate_residual": ("CiliaBotRate-v2", 9),
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
@@ -57,8 +59,9 @@ def test_agent_configs_build_the_intended_ppo_models():
         n_envs = 16 if name.startswith(("v1_", "v2_")) else 2
         assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (n_envs, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
-        assert model.use_sde == ("_sde" in name), name
-        assert model.target_kl == (0.05 if name.endswith("_kl") else None), name
+        assert model.use_sde == ("_sde" in name or name.endswith("_residual")), name
+        assert model.target_kl == (0.05 if name.endswith(("_kl", "_residual")) else None), name
+        assert (hp.residual is not None) == name.endswith("_residual"), name
         assert np.allclose(model.policy.log_std.detach().numpy(), -2.0 if model.use_sde else -1.0)
         assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
         env.close()
