@@ -56,6 +56,9 @@ MAPPED = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_rang
 
 
 def _refuse_unmapped(hp: Hyperparams) -> None:
+    if hp.residual is not None:
+        raise ValueError(f"{hp.source}: {hp.study}: residual: a residual on a reference controller is trained "
+                         "with agents.train only (no RLlib mapping)")
     unmapped = sorted(set(hp.model_kwargs) - MAPPED)
     if unmapped:
         raise ValueError(f"{hp.source}: {hp.study}: {', '.join(unmapped)} have no RLlib mapping in agents.rllib_train")

@@ -30,7 +30,10 @@ def test_every_vector_env_study_maps_onto_rllib_except_gsde_which_is_refused_by_
     assert names
     for name in names:
         hp = train.load_hyperparams(AGENT_CONFIG, name)
-        if hp.model_kwargs.get("use_sde"):
+        if hp.residual is not None:
+            with pytest.raises(ValueError, match=r"residual: .*\(no RLlib mapping\)"):
+                rllib_train._refuse_unmapped(hp)
+        elif hp.model_kwargs.get("use_sde"):
             with pytest.raises(ValueError, match="sde_sample_freq, (target_kl, )?use_sde have no RLlib mapping"):
                 rllib_train._refuse_unmapped(hp)
         else:
@@ -38,7 +41,8 @@ def test_every_vector_env_study_maps_onto_rllib_except_gsde_which_is_refused_by_
 
 
 @pytest.mark.parametrize("changes, message", [({"vf_coef": 0.25}, "vf_coef"),
-                                              ({"learning_rate": "lin_3e-4"}, "schedules")])
+                                              ({"learning_rate": "lin_3e-4"}, "schedules"),
+                                              ({"residual": {"policy": "thesis"}}, "residual")])
 def test_a_study_with_an_unmapped_hyperparameter_is_refused(tmp_path, changes, message):
     hp = train.load_hyperparams(write_study(tmp_path, **changes), "tiny")
     with pytest.raises(ValueError, match=message):
