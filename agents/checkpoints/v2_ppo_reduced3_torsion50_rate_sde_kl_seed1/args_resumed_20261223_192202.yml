@@ -1,0 +1,10 @@
+config: configs/agents/ppo.yml
+study: v2_ppo_reduced3_torsion50_rate_sde_kl
+seed: 1
+timesteps: null
+out: runs/agents/v2_ppo_reduced3_torsion50_rate_sde_kl_seed1
+resume: runs/agents/v2_ppo_reduced3_torsion50_rate_sde_kl_seed1/checkpoints/ppo_187936_steps.zip
+n_envs: 16
+eval_freq: 50000
+eval_episodes: 3
+checkpoint_freq: 50000
