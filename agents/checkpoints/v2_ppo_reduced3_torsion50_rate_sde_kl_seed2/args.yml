@@ -1,0 +1,10 @@
+config: configs/agents/ppo.yml
+study: v2_ppo_reduced3_torsion50_rate_sde_kl
+seed: 2
+timesteps: null
+out: runs/agents/v2_ppo_reduced3_torsion50_rate_sde_kl_seed2
+resume: null
+n_envs: 16
+eval_freq: 50000
+eval_episodes: 3
+checkpoint_freq: 50000
