@@ -210,6 +210,69 @@ v2_ppo_energy_rate_residual:
   description: as v2_ppo_energy_rate_sde_kl (reward = speed - 0.01 x actuation power), PPO learning a residual on the thesis controller
   env_kwargs: {ctrl_cost_weight: 0.01}
 
+# which legs to actuate (the thesis' open question), PPO beside agents.study --placements' thesis
+# controller on the same legs: a residual on it, so each starts from that controller's gait.
+# 11 placements, so a budget of 150k steps each, where the torsion50 residual's curves were flat
+_v2_place_residual: &v2_place_residual
+  <<: *v2_residual
+  env: CiliaBotRate-v2
+  n_timesteps: !!float 1.5e5
+
+v2_ppo_place1_rear_rate_residual:
+  <<: *v2_place_residual
+  description: only leg 1 actuated (target rates, the rear placement of 1), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [0]}
+
+v2_ppo_place1_centre_rate_residual:
+  <<: *v2_place_residual
+  description: only leg 5 actuated (target rates, the centre placement of 1), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [4]}
+
+v2_ppo_place1_front_rate_residual:
+  <<: *v2_place_residual
+  description: only leg 9 actuated (target rates, the front placement of 1), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [8]}
+
+v2_ppo_place2_rear_rate_residual:
+  <<: *v2_place_residual
+  description: only legs 1, 2 actuated (target rates, the rear placement of 2), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [0, 1]}
+
+v2_ppo_place2_centre_rate_residual:
+  <<: *v2_place_residual
+  description: only legs 5, 6 actuated (target rates, the centre placement of 2), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [4, 5]}
+
+v2_ppo_place2_spread_rate_residual:
+  <<: *v2_place_residual
+  description: only legs 1, 9 actuated (target rates, the spread placement of 2), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [0, 8]}
+
+v2_ppo_place2_front_rate_residual:
+  <<: *v2_place_residual
+  description: only legs 8, 9 actuated (target rates, the front placement of 2), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [7, 8]}
+
+v2_ppo_place3_rear_rate_residual:
+  <<: *v2_place_residual
+  description: only legs 1, 2, 3 actuated (target rates, the rear placement of 3), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [0, 1, 2]}
+
+v2_ppo_place3_centre_rate_residual:
+  <<: *v2_place_residual
+  description: only legs 4, 5, 6 actuated (target rates, the centre placement of 3), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [3, 4, 5]}
+
+v2_ppo_place3_spread_rate_residual:
+  <<: *v2_place_residual
+  description: only legs 1, 5, 9 actuated (target rates, the spread placement of 3), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [0, 4, 8]}
+
+v2_ppo_place3_front_rate_residual:
+  <<: *v2_place_residual
+  description: only legs 7, 8, 9 actuated (target rates, the front placement of 3), the others passive, PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: [6, 7, 8]}
+
 v2_ppo_reduced3_rate_sde:
   <<: *v2_sde
   env: CiliaBotRate-v2

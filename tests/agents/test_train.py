@@ -44,6 +44,10 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_reduced3_torsion50_rate_sde_kl": ("CiliaBotRate-v2", 3),
         "v2_ppo_reduced3_torsion50_rate_residual": ("CiliaBotRate-v2", 3),
         "v2_ppo_full_rate_residual": ("CiliaBotRate-v2", 9), "v2_ppo_energy_rate_residual": ("CiliaBotRate-v2", 9),
+        # the placements of agents.study --placements, k = 1, 2, 3 legs
+        **{f"v2_ppo_place{k}_{place}_rate_residual": ("CiliaBotRate-v2", k)
+           for k, places in ((1, "rear centre front"), (2, "rear centre spread front"), (3, "rear centre spread front"))
+           for place in places.split()},
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
