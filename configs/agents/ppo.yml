@@ -210,6 +210,16 @@ v2_ppo_energy_rate_residual:
   description: as v2_ppo_energy_rate_sde_kl (reward = speed - 0.01 x actuation power), PPO learning a residual on the thesis controller
   env_kwargs: {ctrl_cost_weight: 0.01}
 
+# gSDE at log_std_init=-2 explores with an action std of ~0.56, whose power costs more than the
+# gait's own: the exploring episodes return about -70 where the thesis gait returns 67.8
+# (agents/results/exploration_cost.md); at -4 the action std is ~0.075
+v2_ppo_energy_rate_residual_lowstd:
+  <<: *v2_residual
+  env: CiliaBotRate-v2
+  description: as v2_ppo_energy_rate_residual (reward = speed - 0.01 x actuation power, a residual on the thesis controller), exploring with an initial action std of ~0.075 instead of ~0.56
+  env_kwargs: {ctrl_cost_weight: 0.01}
+  policy_kwargs: "dict(log_std_init=-4, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
 # which legs to actuate (the thesis' open question), PPO beside agents.study --placements' thesis
 # controller on the same legs: a residual on it, so each starts from that controller's gait.
 # 11 placements, so a budget of 150k steps each, where the torsion50 residual's curves were flat

@@ -44,6 +44,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_reduced3_torsion50_rate_sde_kl": ("CiliaBotRate-v2", 3),
         "v2_ppo_reduced3_torsion50_rate_residual": ("CiliaBotRate-v2", 3),
         "v2_ppo_full_rate_residual": ("CiliaBotRate-v2", 9), "v2_ppo_energy_rate_residual": ("CiliaBotRate-v2", 9),
+        "v2_ppo_energy_rate_residual_lowstd": ("CiliaBotRate-v2", 9),
         # the placements of agents.study --placements, k = 1, 2, 3 legs
         **{f"v2_ppo_place{k}_{place}_rate_residual": ("CiliaBotRate-v2", k)
            for k, places in ((1, "rear centre front"), (2, "rear centre spread front"), (3, "rear centre spread front"))
@@ -63,10 +64,12 @@ def test_agent_configs_build_the_intended_ppo_models():
         n_envs = 16 if name.startswith(("v1_", "v2_")) else 2
         assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (n_envs, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
-        assert model.use_sde == ("_sde" in name or name.endswith("_residual")), name
-        assert model.target_kl == (0.05 if name.endswith(("_kl", "_residual")) else None), name
-        assert (hp.residual is not None) == name.endswith("_residual"), name
-        assert np.allclose(model.policy.log_std.detach().numpy(), -2.0 if model.use_sde else -1.0)
+        residual = name.endswith(("_residual", "_residual_lowstd"))
+        assert model.use_sde == ("_sde" in name or residual), name
+        assert model.target_kl == (0.05 if name.endswith("_kl") or residual else None), name
+        assert (hp.residual is not None) == residual, name
+        log_std = -4.0 if name.endswith("_lowstd") else -2.0 if model.use_sde else -1.0
+        assert np.allclose(model.policy.log_std.detach().numpy(), log_std), name
         assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
         env.close()
     for name in ("ppo_full_moment", "ppo_reduced3_moment", "ppo_shear"):  # the fast setting, as documented
