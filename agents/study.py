@@ -8,6 +8,7 @@
     python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0 [...]   # runs' curves, also unfinished
     python -m agents.study --pareto [MODEL ...]   # the thesis controller's speed / CoT front against models
     python -m agents.study --updates RUN_DIR [...]  # PPO's update sizes (KL, clip fraction, std) along runs
+    python -m agents.study --exploration [RUN_DIR ...]  # what exploration noise costs under the energy reward
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -34,9 +35,11 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
-from .evaluate import evaluate_policy_metrics, resolve_env
-from .metrics import circular_mean_deg, circular_spread_deg
-from .train import git_commit
+from cilia_gym.policies import ThesisPolicy
+
+from .evaluate import evaluate_policy_metrics, resolve_env, run_episode, summarize
+from .metrics import circular_mean_deg, circular_spread_deg, robot_weight
+from .train import git_commit, make_env
 
 ROOT = Path(__file__).resolve().parent
 MODELS, RESULTS = ROOT / "models", ROOT / "results"
@@ -126,6 +129,15 @@ def progress_segments(directory: Path) -> list[tuple[int, list[dict[str, str]]]]
         with path.open() as handle:
             segments.append((start, list(csv.DictReader(handle))))
     return sorted(segments, key=lambda segment: segment[0])
+
+
+def straight_through_rows(directory: Path) -> list[dict[str, str]]:
+    """The progress-log rows of the run that went straight through: a segment resumed at
+    step N replaces the rows past N of the segments before it (lost work of a stopped process)."""
+    rows: list[dict[str, str]] = []
+    for start, segment in progress_segments(directory):
+        rows = [row for row in rows if float(row["time/total_timesteps"]) <= start] + segment
+    return rows
 
 
 def wall_clock_hours(directory: Path, timesteps: np.ndarray) -> np.ndarray:
@@ -510,6 +522,84 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     return text
 
 
+EXPLORATION_ENV, EXPLORATION_ENV_KWARGS = "CiliaBotRate-v2", {"ctrl_cost_weight": 0.01}
+#: action stds of the noise on the thesis controller: 0.075 and 0.56 are the initial gSDE action
+#: stds of the -v2 configs at log_std_init = -4 and -2 (medians over a rollout's states)
+EXPLORATION_STDS = (0.0, 0.075, 0.1, 0.25, 0.56)
+EXPLORATION_HOLD_STEPS = 40  # the -v2 configs' sde_sample_freq: gSDE redraws its noise every 2 s
+
+
+class HeldNoisePolicy:
+    """``policy``'s action plus Gaussian noise of std ``std`` on each action, redrawn every
+    ``hold`` steps from ``rng``: a stand-in for gSDE's exploration with ``sde_sample_freq =
+    hold``, whose noise is held for as long but also varies with the state."""
+
+    def __init__(self, policy, std: float, hold: int, rng: np.random.Generator):
+        self.policy, self.std, self.hold, self.rng = policy, std, hold, rng
+        self._steps, self._noise = 0, None
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        action, state = self.policy.predict(observation)
+        if self._steps % self.hold == 0:
+            self._noise = self.rng.normal(0.0, self.std, np.shape(action))
+        self._steps += 1
+        return np.clip(action + self._noise, -1.0, 1.0).astype(np.float32), state
+
+
+def exploring_returns(run_dir: Path) -> list[tuple[int, float, float]]:
+    """(timestep, SB3's ``rollout/ep_rew_mean``, the deterministic evaluation return) of an
+    ``agents.train`` run at each of its evaluations: the return of the exploring training
+    episodes (the mean over the last 100, what PPO improves) beside that of its mean action.
+    The progress row nearest each evaluation; ValueError for a run without both logs."""
+    rows = [row for row in straight_through_rows(run_dir) if row.get("rollout/ep_rew_mean")]
+    curves = load_curves([run_dir])
+    if not rows or not curves:
+        raise ValueError(f"{run_dir}: expected SB3 progress logs with rollout/ep_rew_mean and evaluations")
+    steps = np.array([float(row["time/total_timesteps"]) for row in rows])
+    exploring = np.array([float(row["rollout/ep_rew_mean"]) for row in rows])
+    return [(int(step), float(exploring[np.argmin(abs(steps - step))]), float(value))
+            for step, value in zip(curves[0].timesteps, curves[0].returns)]
+
+
+def exploration_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
+    """What exploration costs under the energy reward: the thesis controller with
+    ``HeldNoisePolicy`` noise of each of ``EXPLORATION_STDS`` on ``EXPLORATION_ENV``, and the
+    exploring against the deterministic returns of ``run_dirs`` (:func:`exploring_returns`).
+    ``agents/results/exploration_cost.md``."""
+    lines = [f"## What exploration costs: the thesis controller with held noise ({EXPLORATION_ENV}, "
+             f"{EXPLORATION_ENV_KWARGS})", "",
+             f"The thesis controller's target rates (-0.5 on every leg) plus Gaussian noise of the given std on each "
+             f"leg, redrawn every {EXPLORATION_HOLD_STEPS} control steps (2 s) as gSDE redraws its noise weights "
+             f"(`sde_sample_freq`); {episodes} episodes of 20 s from seed {seed}, the noise seeded by the episode's "
+             "seed; mean ± std over episodes. Actuation power: positive work / 20 s.", "",
+             provenance(f"--exploration {' '.join(str(d) for d in run_dirs)} --episodes {episodes} --seed {seed}"), "",
+             "| noise std | return | speed [m/s] | actuation power [W] | CoT | wave order |", "|---|---|---|---|---|---|"]
+    env = make_env(EXPLORATION_ENV, **EXPLORATION_ENV_KWARGS)
+    try:
+        weight = robot_weight(env.unwrapped.scene.config)
+        for std in EXPLORATION_STDS:
+            rows = [run_episode(env, HeldNoisePolicy(ThesisPolicy(env), std, EXPLORATION_HOLD_STEPS,
+                                                     np.random.default_rng(seed + episode)), seed + episode, weight)
+                    for episode in range(episodes)]
+            summary = summarize(rows)
+            power = np.array([row["actuation_work"] / row["episode_seconds"] for row in rows])
+            lines.append(f"| {std:g} | {summary['episode_return']['mean']:.1f} ± {summary['episode_return']['std']:.1f} "
+                         f"| {summary['forward_speed']['mean']:.3f} ± {summary['forward_speed']['std']:.3f} "
+                         f"| {power.mean():.1f} ± {power.std():.1f} | {summary['cost_of_transport']['mean']:.2f} "
+                         f"| {summary['wave_order']['mean']:.2f} |")
+            print(lines[-1], flush=True)
+    finally:
+        env.close()
+    for run_dir in run_dirs:
+        lines += ["", f"`{run_dir}`: the return of its exploring training episodes (SB3's `rollout/ep_rew_mean`, "
+                  "the mean over the last 100, at the progress row nearest each evaluation) and of its "
+                  "deterministic evaluation episodes.", "",
+                  "| timestep | exploring return | evaluation return |", "|---|---|---|"]
+        lines += [f"| {step} | {exploring:.1f} | {evaluation:.1f} |" for step, exploring, evaluation in
+                  exploring_returns(run_dir)]
+    return write_table("exploration_cost.md", lines)
+
+
 def study_of(run_dir: Path) -> str:
     """The study of an ``agents.train`` run directory ``<study>_seed<S>``."""
     return re.sub(r"_seed\d+$", "", run_dir.name)
@@ -559,10 +649,7 @@ UPDATE_KEYS = {"approx_kl": "train/approx_kl", "clip_fraction": "train/clip_frac
 
 def update_statistics(directory: Path) -> UpdateStatistics:
     """The :class:`UpdateStatistics` of a run directory; ValueError without progress logs."""
-    rows: list[dict[str, str]] = []
-    for start, segment in progress_segments(directory):
-        rows = [row for row in rows if float(row["time/total_timesteps"]) <= start] + segment
-    rows = [row for row in rows if all(row.get(key) for key in UPDATE_KEYS.values())]
+    rows = [row for row in straight_through_rows(directory) if all(row.get(key) for key in UPDATE_KEYS.values())]
     if not rows:
         raise ValueError(f"no PPO update statistics (SB3 progress logs) in {directory}")
     columns = {name: np.array([float(row[key]) for row in rows]) for name, key in UPDATE_KEYS.items()}
@@ -633,6 +720,9 @@ def main(argv: list[str] | None = None) -> None:
                         help="draw the learning curves of agents.train runs of one study (finished or not) and stop")
     parser.add_argument("--updates", nargs="+", type=Path, metavar="RUN_DIR",
                         help="PPO's update sizes (approximate KL, clip fraction, std) along runs, and stop")
+    parser.add_argument("--exploration", nargs="*", type=Path, metavar="RUN_DIR",
+                        help="what exploration noise costs under the energy reward (thesis controller with held "
+                             "noise; these runs' exploring against deterministic returns), and stop")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes: expected >= 1, got {args.episodes}")
@@ -662,6 +752,12 @@ def main(argv: list[str] | None = None) -> None:
             print(updates_study(args.updates))
         except ValueError as error:
             parser.error(f"--updates: {error}")
+        return
+    if args.exploration is not None:
+        try:
+            print(exploration_study(args.exploration, args.episodes, args.seed))
+        except ValueError as error:
+            parser.error(f"--exploration: {error}")
         return
     if args.collect:
         for run_dir in args.collect:

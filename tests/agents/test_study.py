@@ -165,3 +165,30 @@ def test_the_torsion_study_drives_k_legs_of_an_env_with_torsion_springs():
     model = env.unwrapped.scene.model
     assert model.has_torsion and model.torsion_stiffness == study.TORSION_STIFFNESSES[-1]
     assert env.action_space.shape == (3,)
+
+
+def test_held_noise_is_held_for_its_steps_then_redrawn_and_clipped():
+    class Constant:
+        def predict(self, observation):
+            return np.array([-0.5, 0.9]), None
+
+    policy = study.HeldNoisePolicy(Constant(), std=0.3, hold=3, rng=np.random.default_rng(0))
+    actions = np.array([policy.predict(None)[0] for _ in range(6)])
+    assert np.all(actions[:3] == actions[0]) and np.all(actions[3:] == actions[3])
+    assert not np.allclose(actions[0], actions[3]) and np.all(np.abs(actions) <= 1.0)
+    quiet = study.HeldNoisePolicy(Constant(), std=0.0, hold=3, rng=np.random.default_rng(0))
+    np.testing.assert_allclose(quiet.predict(None)[0], [-0.5, 0.9])
+
+
+def test_exploring_returns_pair_each_evaluation_with_the_nearest_progress_row(tmp_path):
+    header = "time/total_timesteps,rollout/ep_rew_mean\n"
+    (tmp_path / "logs").mkdir()
+    (tmp_path / "logs" / "progress.csv").write_text(header + "2048,\n4096,-70\n6144,-60\n8192,-99\n")
+    # resumed at 6144: the first process's row at 8192 was lost work
+    (tmp_path / "logs_resumed_at_6144").mkdir()
+    (tmp_path / "logs_resumed_at_6144" / "progress.csv").write_text(header + "8192,-50\n")
+    (tmp_path / "eval").mkdir()
+    np.savez(tmp_path / "eval" / "evaluations.npz", timesteps=np.array([4000, 8000]), results=np.array([[5.0], [-3.0]]))
+    assert study.exploring_returns(tmp_path) == [(4000, -70.0, 5.0), (8000, -50.0, -3.0)]
+    with pytest.raises(ValueError, match="rollout/ep_rew_mean"):
+        study.exploring_returns(tmp_path / "missing")
