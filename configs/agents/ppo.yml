@@ -283,6 +283,11 @@ v2_ppo_place3_front_rate_residual:
   description: only legs 7, 8, 9 actuated (target rates, the front placement of 3), the others passive, PPO learning a residual on the thesis controller
   env_kwargs: {actuated_legs: [6, 7, 8]}
 
+v2_ppo_reduced5_rate_residual:
+  <<: *v2_place_residual
+  description: as v2_ppo_reduced5_rate_sde_kl (legs 1, 3, 5, 7, 9, target rates), PPO learning a residual on the thesis controller
+  env_kwargs: {actuated_legs: 5}
+
 v2_ppo_reduced3_rate_sde:
   <<: *v2_sde
   env: CiliaBotRate-v2

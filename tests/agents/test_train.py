@@ -45,6 +45,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_reduced3_torsion50_rate_residual": ("CiliaBotRate-v2", 3),
         "v2_ppo_full_rate_residual": ("CiliaBotRate-v2", 9), "v2_ppo_energy_rate_residual": ("CiliaBotRate-v2", 9),
         "v2_ppo_energy_rate_residual_lowstd": ("CiliaBotRate-v2", 9),
+        "v2_ppo_reduced5_rate_residual": ("CiliaBotRate-v2", 5),
         # the placements of agents.study --placements, k = 1, 2, 3 legs
         **{f"v2_ppo_place{k}_{place}_rate_residual": ("CiliaBotRate-v2", k)
            for k, places in ((1, "rear centre front"), (2, "rear centre spread front"), (3, "rear centre spread front"))
