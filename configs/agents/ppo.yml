@@ -220,6 +220,20 @@ v2_ppo_energy_rate_residual_lowstd:
   env_kwargs: {ctrl_cost_weight: 0.01}
   policy_kwargs: "dict(log_std_init=-4, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
+# at log_std_init=-4 the KL bound stopped most updates within their first two epochs, and the
+# exploring return still fell (agents/results/exploration_cost.md): updates from 4x the
+# samples, with a 5x smaller KL bound and a 3x smaller step
+v2_ppo_energy_rate_residual_small_updates:
+  <<: *v2_residual
+  env: CiliaBotRate-v2
+  description: as v2_ppo_energy_rate_residual_lowstd (reward = speed - 0.01 x actuation power, a residual on the thesis controller, initial action std ~0.075), with 8,192 samples per update, target_kl 0.01 and learning rate 1e-4
+  env_kwargs: {ctrl_cost_weight: 0.01}
+  policy_kwargs: "dict(log_std_init=-4, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  n_steps: 512
+  batch_size: 1024
+  target_kl: 0.01
+  learning_rate: !!float 1e-4
+
 # which legs to actuate (the thesis' open question), PPO beside agents.study --placements' thesis
 # controller on the same legs: a residual on it, so each starts from that controller's gait.
 # 11 placements, so a budget of 150k steps each, where the torsion50 residual's curves were flat

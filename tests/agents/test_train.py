@@ -46,6 +46,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_full_rate_residual": ("CiliaBotRate-v2", 9), "v2_ppo_energy_rate_residual": ("CiliaBotRate-v2", 9),
         "v2_ppo_energy_rate_residual_lowstd": ("CiliaBotRate-v2", 9),
         "v2_ppo_reduced5_rate_residual": ("CiliaBotRate-v2", 5),
+        "v2_ppo_energy_rate_residual_small_updates": ("CiliaBotRate-v2", 9),
         # the placements of agents.study --placements, k = 1, 2, 3 legs
         **{f"v2_ppo_place{k}_{place}_rate_residual": ("CiliaBotRate-v2", k)
            for k, places in ((1, "rear centre front"), (2, "rear centre spread front"), (3, "rear centre spread front"))
@@ -53,7 +54,8 @@ def test_agent_configs_build_the_intended_ppo_models():
     }
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
-               **{name: (128, 256, 0.99) for name in expected if name.startswith(("v1_", "v2_"))}}
+               **{name: (128, 256, 0.99) for name in expected if name.startswith(("v1_", "v2_"))},
+               "v2_ppo_energy_rate_residual_small_updates": (512, 1024, 0.99)}
     assert sorted(study.STUDIES) == sorted(expected)
     for name in expected:
         hp = train.load_hyperparams(AGENT_CONFIG, name)
@@ -65,11 +67,13 @@ def test_agent_configs_build_the_intended_ppo_models():
         n_envs = 16 if name.startswith(("v1_", "v2_")) else 2
         assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (n_envs, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
-        residual = name.endswith(("_residual", "_residual_lowstd"))
+        residual = "_residual" in name
+        small_updates = name.endswith("_small_updates")
         assert model.use_sde == ("_sde" in name or residual), name
-        assert model.target_kl == (0.05 if name.endswith("_kl") or residual else None), name
+        target_kl = 0.01 if small_updates else 0.05 if name.endswith("_kl") or residual else None
+        assert model.target_kl == target_kl and model.learning_rate == (1e-4 if small_updates else 3e-4), name
         assert (hp.residual is not None) == residual, name
-        log_std = -4.0 if name.endswith("_lowstd") else -2.0 if model.use_sde else -1.0
+        log_std = -4.0 if name.endswith(("_lowstd", "_small_updates")) else -2.0 if model.use_sde else -1.0
         assert np.allclose(model.policy.log_std.detach().numpy(), log_std), name
         assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
         env.close()
