@@ -8,7 +8,7 @@
     python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0 [...]   # runs' curves, also unfinished
     python -m agents.study --pareto [MODEL ...]   # the thesis controller's speed / CoT front against models
     python -m agents.study --updates RUN_DIR [...]  # PPO's update sizes (KL, clip fraction, std) along runs
-    python -m agents.study --exploration [RUN_DIR ...]  # what exploration noise costs under the energy reward
+    python -m agents.study --energy [RUN_DIR ...]  # the thesis gait under the energy reward: rate, lag, noise
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -522,11 +522,14 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     return text
 
 
-EXPLORATION_ENV, EXPLORATION_ENV_KWARGS = "CiliaBotRate-v2", {"ctrl_cost_weight": 0.01}
+ENERGY_ENV, ENERGY_ENV_KWARGS = "CiliaBotRate-v2", {"ctrl_cost_weight": 0.01}  # the energy studies' env
+#: initial neighbour lags [deg] of the thesis controller's legs (robot.phase_lag; the thesis start is 90)
+ENERGY_LAGS = (0.0, 45.0, 90.0, 120.0, 180.0, -90.0, -45.0)
 #: action stds of the noise on the thesis controller: 0.075 and 0.56 are the initial gSDE action
 #: stds of the -v2 configs at log_std_init = -4 and -2 (medians over a rollout's states)
 EXPLORATION_STDS = (0.0, 0.075, 0.1, 0.25, 0.56)
 EXPLORATION_HOLD_STEPS = 40  # the -v2 configs' sde_sample_freq: gSDE redraws its noise every 2 s
+ENERGY_HEADER = ("| return | speed [m/s] | actuation power [W] | CoT | wave order |", "|---|---|---|---|---|")
 
 
 class HeldNoisePolicy:
@@ -561,43 +564,65 @@ def exploring_returns(run_dir: Path) -> list[tuple[int, float, float]]:
             for step, value in zip(curves[0].timesteps, curves[0].returns)]
 
 
-def exploration_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
-    """What exploration costs under the energy reward: the thesis controller with
-    ``HeldNoisePolicy`` noise of each of ``EXPLORATION_STDS`` on ``EXPLORATION_ENV``, and the
-    exploring against the deterministic returns of ``run_dirs`` (:func:`exploring_returns`).
-    ``agents/results/exploration_cost.md``."""
-    lines = [f"## What exploration costs: the thesis controller with held noise ({EXPLORATION_ENV}, "
-             f"{EXPLORATION_ENV_KWARGS})", "",
-             f"The thesis controller's target rates (-0.5 on every leg) plus Gaussian noise of the given std on each "
-             f"leg, redrawn every {EXPLORATION_HOLD_STEPS} control steps (2 s) as gSDE redraws its noise weights "
-             f"(`sde_sample_freq`); {episodes} episodes of 20 s from seed {seed}, the noise seeded by the episode's "
-             "seed; mean ± std over episodes. Actuation power: positive work / 20 s.", "",
-             provenance(f"--exploration {' '.join(str(d) for d in run_dirs)} --episodes {episodes} --seed {seed}"), "",
-             "| noise std | return | speed [m/s] | actuation power [W] | CoT | wave order |", "|---|---|---|---|---|---|"]
-    env = make_env(EXPLORATION_ENV, **EXPLORATION_ENV_KWARGS)
+def energy_cells(config_overrides: dict[str, Any], episodes: int, seed: int, omega: float = 0.5,
+                 noise_std: float = 0.0) -> str:
+    """The thesis controller at ``omega`` on ``ENERGY_ENV`` with ``config_overrides``, plus
+    :class:`HeldNoisePolicy` noise of ``noise_std`` (seeded by each episode's seed): the
+    cells of ``ENERGY_HEADER``, mean ± std over episodes."""
+    env_kwargs = {**ENERGY_ENV_KWARGS, **({"config_overrides": config_overrides} if config_overrides else {})}
+    env = make_env(ENERGY_ENV, **env_kwargs)
     try:
         weight = robot_weight(env.unwrapped.scene.config)
-        for std in EXPLORATION_STDS:
-            rows = [run_episode(env, HeldNoisePolicy(ThesisPolicy(env), std, EXPLORATION_HOLD_STEPS,
-                                                     np.random.default_rng(seed + episode)), seed + episode, weight)
-                    for episode in range(episodes)]
-            summary = summarize(rows)
-            power = np.array([row["actuation_work"] / row["episode_seconds"] for row in rows])
-            lines.append(f"| {std:g} | {summary['episode_return']['mean']:.1f} ± {summary['episode_return']['std']:.1f} "
-                         f"| {summary['forward_speed']['mean']:.3f} ± {summary['forward_speed']['std']:.3f} "
-                         f"| {power.mean():.1f} ± {power.std():.1f} | {summary['cost_of_transport']['mean']:.2f} "
-                         f"| {summary['wave_order']['mean']:.2f} |")
-            print(lines[-1], flush=True)
+        rows = [run_episode(env, HeldNoisePolicy(ThesisPolicy(env, omega=omega), noise_std, EXPLORATION_HOLD_STEPS,
+                                                 np.random.default_rng(seed + episode)), seed + episode, weight)
+                for episode in range(episodes)]
     finally:
         env.close()
+    summary = summarize(rows)
+    power = np.array([row["actuation_work"] / row["episode_seconds"] for row in rows])
+    return (f"{summary['episode_return']['mean']:.1f} ± {summary['episode_return']['std']:.1f} "
+            f"| {summary['forward_speed']['mean']:.3f} ± {summary['forward_speed']['std']:.3f} "
+            f"| {power.mean():.1f} ± {power.std():.1f} | {summary['cost_of_transport']['mean']:.2f} "
+            f"| {summary['wave_order']['mean']:.2f}")
+
+
+def energy_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
+    """The thesis gait's neighbourhood under the energy reward (``ENERGY_ENV``): the thesis
+    controller over ``PARETO_OMEGAS``, over initial lags ``ENERGY_LAGS`` and with held
+    exploration noise of ``EXPLORATION_STDS``; then the exploring against the deterministic
+    returns of ``run_dirs`` (:func:`exploring_returns`). ``agents/results/energy_landscape.md``."""
+    lines = [f"## The thesis gait under the energy reward ({ENERGY_ENV}, {ENERGY_ENV_KWARGS})", "",
+             "reward = speed - 0.01 x actuation power per control step (400 steps of 0.05 s); "
+             f"{episodes} episodes of 20 s from seed {seed}, mean ± std over episodes. Actuation power: positive "
+             "work / 20 s.", "",
+             provenance(f"--energy {' '.join(str(d) for d in run_dirs)} --episodes {episodes} --seed {seed}"), "",
+             "### The thesis controller's rate omega (all legs, the thesis start: lags of 90 deg)", "",
+             "| omega [rad/s] " + ENERGY_HEADER[0], "|---" + ENERGY_HEADER[1]]
+    for omega in PARETO_OMEGAS:
+        lines.append(f"| {omega:g} | {energy_cells({}, episodes, seed, omega=omega)} |")
+        print(lines[-1], flush=True)
+    lines += ["", "### Its initial lag (omega = 0.5 rad/s; `robot.initial_state: metachronal`, `robot.phase_lag`)", "",
+              "In rate mode the legs keep the lags they start with.", "",
+              "| lag [deg] " + ENERGY_HEADER[0], "|---" + ENERGY_HEADER[1]]
+    for lag in ENERGY_LAGS:
+        overrides = {"robot.initial_state": "metachronal", "robot.phase_lag": lag}
+        lines.append(f"| {lag:g} | {energy_cells(overrides, episodes, seed)} |")
+        print(lines[-1], flush=True)
+    lines += ["", "### Exploration noise (omega = 0.5 rad/s, the thesis start)", "",
+              f"Gaussian noise of the given std on each leg's action (-0.5), redrawn every {EXPLORATION_HOLD_STEPS} "
+              "control steps (2 s) as gSDE redraws its noise weights (`sde_sample_freq`), seeded by the episode's "
+              "seed.", "", "| noise std " + ENERGY_HEADER[0], "|---" + ENERGY_HEADER[1]]
+    for std in EXPLORATION_STDS:
+        lines.append(f"| {std:g} | {energy_cells({}, episodes, seed, noise_std=std)} |")
+        print(lines[-1], flush=True)
     for run_dir in run_dirs:
-        lines += ["", f"`{run_dir}`: the return of its exploring training episodes (SB3's `rollout/ep_rew_mean`, "
-                  "the mean over the last 100, at the progress row nearest each evaluation) and of its "
-                  "deterministic evaluation episodes.", "",
+        lines += ["", f"### `{run_dir}`", "",
+                  "The return of its exploring training episodes (SB3's `rollout/ep_rew_mean`, the mean over the last "
+                  "100, at the progress row nearest each evaluation) and of its deterministic evaluation episodes.", "",
                   "| timestep | exploring return | evaluation return |", "|---|---|---|"]
         lines += [f"| {step} | {exploring:.1f} | {evaluation:.1f} |" for step, exploring, evaluation in
                   exploring_returns(run_dir)]
-    return write_table("exploration_cost.md", lines)
+    return write_table("energy_landscape.md", lines)
 
 
 def study_of(run_dir: Path) -> str:
@@ -720,9 +745,9 @@ def main(argv: list[str] | None = None) -> None:
                         help="draw the learning curves of agents.train runs of one study (finished or not) and stop")
     parser.add_argument("--updates", nargs="+", type=Path, metavar="RUN_DIR",
                         help="PPO's update sizes (approximate KL, clip fraction, std) along runs, and stop")
-    parser.add_argument("--exploration", nargs="*", type=Path, metavar="RUN_DIR",
-                        help="what exploration noise costs under the energy reward (thesis controller with held "
-                             "noise; these runs' exploring against deterministic returns), and stop")
+    parser.add_argument("--energy", nargs="*", type=Path, metavar="RUN_DIR",
+                        help="the thesis gait under the energy reward (its rate, lag and exploration noise; these "
+                             "runs' exploring against deterministic returns), and stop")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes: expected >= 1, got {args.episodes}")
@@ -753,11 +778,11 @@ def main(argv: list[str] | None = None) -> None:
         except ValueError as error:
             parser.error(f"--updates: {error}")
         return
-    if args.exploration is not None:
+    if args.energy is not None:
         try:
-            print(exploration_study(args.exploration, args.episodes, args.seed))
+            print(energy_study(args.energy, args.episodes, args.seed))
         except ValueError as error:
-            parser.error(f"--exploration: {error}")
+            parser.error(f"--energy: {error}")
         return
     if args.collect:
         for run_dir in args.collect:

@@ -212,7 +212,7 @@ v2_ppo_energy_rate_residual:
 
 # gSDE at log_std_init=-2 explores with an action std of ~0.56, whose power costs more than the
 # gait's own: the exploring episodes return about -70 where the thesis gait returns 67.8
-# (agents/results/exploration_cost.md); at -4 the action std is ~0.075
+# (agents/results/energy_landscape.md); at -4 the action std is ~0.075
 v2_ppo_energy_rate_residual_lowstd:
   <<: *v2_residual
   env: CiliaBotRate-v2
@@ -221,7 +221,7 @@ v2_ppo_energy_rate_residual_lowstd:
   policy_kwargs: "dict(log_std_init=-4, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
 # at log_std_init=-4 the KL bound stopped most updates within their first two epochs, and the
-# exploring return still fell (agents/results/exploration_cost.md): updates from 4x the
+# exploring return still fell (agents/results/energy_landscape.md): updates from 4x the
 # samples, with a 5x smaller KL bound and a 3x smaller step
 v2_ppo_energy_rate_residual_small_updates:
   <<: *v2_residual
