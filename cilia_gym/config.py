@@ -166,8 +166,17 @@ class RobotConfig(_Section):
     legs: int = _param(9, "—", "N", "Number of legs", minimum=1)
     initial_state: str = _param("thesis", "—", "—", "Initial leg configuration",
                                 choices=("thesis", "metachronal", "straight"))
-    phase_lag: float = _param(90.0, "deg", "—", "Phase shift between contiguous legs", FINITE)
-    start_angle: float = _param(0.0, "deg", "—", "Basal angle of the first leg at t = 0", FINITE)
+    phase_lag: float = _param(90.0, "deg", "—", "Phase shift between contiguous legs (initial_state metachronal)", FINITE)
+    start_angle: float = _param(0.0, "deg", "—", "Basal angle of the first leg at t = 0 (metachronal, straight)", FINITE)
+
+    def _validate(self) -> None:
+        # the thesis start is Eq. 4.1's fixed angles: a lag or start angle set beside it would be ignored
+        if self.initial_state != "metachronal" and self.phase_lag != 90.0:
+            raise ConfigError(f"robot.phase_lag: applies to robot.initial_state 'metachronal', got {self.phase_lag!r} "
+                              f"with {self.initial_state!r} (set robot.initial_state: metachronal)")
+        if self.initial_state == "thesis" and self.start_angle != 0.0:
+            raise ConfigError(f"robot.start_angle: robot.initial_state 'thesis' is Eq. 4.1's start (0 deg), got "
+                              f"{self.start_angle!r} (set robot.initial_state: metachronal or straight)")
 
 
 @dataclass(frozen=True)

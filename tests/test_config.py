@@ -287,3 +287,12 @@ def test_every_solver_method_has_an_integrator():
     from cilia_gym.simulate import SCIPY_METHODS
 
     assert set(SOLVER_METHODS) == {"radau", *SCIPY_METHODS}
+
+
+def test_a_lag_or_start_angle_the_initial_state_would_ignore_is_an_error() -> None:
+    _expect_error({"robot.phase_lag": 45.0}, "robot.phase_lag", "'thesis'", "metachronal")
+    _expect_error({"robot.initial_state": "straight", "robot.phase_lag": 45.0}, "robot.phase_lag", "'straight'")
+    _expect_error({"robot.start_angle": 30.0}, "robot.start_angle", "Eq. 4.1")
+    cfg = load_config("thesis", {"robot.initial_state": "metachronal", "robot.phase_lag": 45.0, "robot.start_angle": 30.0})
+    assert (cfg.robot.phase_lag, cfg.robot.start_angle) == (45.0, 30.0)
+    assert load_config("thesis", {"robot.initial_state": "straight", "robot.start_angle": 30.0}).robot.start_angle == 30.0
