@@ -3,7 +3,7 @@
     python -m agents.study [--study NAME ...] [--episodes 3] [--seed 100]
     python -m agents.study --collect runs/agents/ppo_full_rate_seed1 ...   # copy a run into agents/models/
     python -m agents.study --springs    # thesis controller on k legs against basal spring stiffness
-    python -m agents.study --placements # thesis controller on k = 1, 2, 3 legs at different places
+    python -m agents.study --placements [MODEL ...]  # thesis controller (and models) on k = 1, 2, 3 legs
     python -m agents.study --torsion    # thesis controller on k legs against basal torsion spring stiffness
     python -m agents.study --curve runs/agents/v1_ppo_full_rate_seed0 [...]   # runs' curves, also unfinished
     python -m agents.study --pareto [MODEL ...]   # the thesis controller's speed / CoT front against models
@@ -375,38 +375,72 @@ PLACEMENT_COLUMNS = (("forward_speed", "speed [m/s]", ".3f"), ("cost_of_transpor
                      ("wave_order", "wave order", ".2f"), ("turning_fraction", "turning fraction", ".2f"))
 
 
-def placement_study(episodes: int, seed: int) -> str:
+def placement_models(models: list[Path]) -> dict[tuple[int, ...], list[Path]]:
+    """The trained ``models`` by the legs they drive (sorted indices), each checked to have
+    trained on ``PLACEMENT_ENV`` with nothing but ``actuated_legs`` set; ValueError otherwise."""
+    by_legs: dict[tuple[int, ...], list[Path]] = {}
+    for model in models:
+        env_id, env_kwargs = resolve_env(str(model), None, None)
+        if env_id != PLACEMENT_ENV or set(env_kwargs) != {"actuated_legs"}:
+            raise ValueError(f"{model} trained on {env_id} {env_kwargs}, not on {PLACEMENT_ENV} with actuated_legs only")
+        env = make_env(env_id, **env_kwargs)
+        by_legs.setdefault(tuple(env.unwrapped.actuated.tolist()), []).append(model)
+        env.close()
+    return by_legs
+
+
+def placement_study(episodes: int, seed: int, models: list[Path] = ()) -> str:
     """The thesis controller (rate mode) on k = 1, 2, 3, 5 (and all 9) actuated legs at the places of
-    ``PLACEMENTS``, the others passive on the basal springs: which legs carry the gait?
-    ``agents/results/placements.md``."""
-    header = ("| k | placement | legs | " + " | ".join(label for _, label, _ in PLACEMENT_COLUMNS)
+    ``PLACEMENTS``, the others passive on the basal springs: which legs carry the gait? Each
+    of ``models`` (trained on one of these placements, see :func:`placement_models`) gets a
+    row below the thesis controller's on its legs. ``agents/results/placements.md``."""
+    by_legs = placement_models(list(models))
+    placed = {tuple(sorted(legs)) for places in PLACEMENTS.values() for legs in places.values()}
+    unplaced = [str(model) for legs, found in by_legs.items() if legs not in placed for model in found]
+    if unplaced:
+        raise ValueError(f"{', '.join(unplaced)}: driven legs are none of the placements")
+    header = ("| k | placement | legs | policy | " + " | ".join(label for _, label, _ in PLACEMENT_COLUMNS)
               + " | net turns, driven legs | net turns, passive legs | ended early |")
     lines = [f"## Which legs to actuate: the thesis controller on k of 9 legs ({PLACEMENT_ENV})", "",
              f"`{PLACEMENT_ENV}` with `actuated_legs` = the listed legs (1 = rearmost), the others passive, "
              f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes). Net turns: each leg's "
              "net rotation over the episode (`agents.metrics.leg_turns`, negative in the gait's sense), "
-             "averaged over episodes, then the range over the driven and over the passive legs.", "",
-             provenance(f"--placements --episodes {episodes} --seed {seed}"), "", header,
-             "|" + "---|" * (len(PLACEMENT_COLUMNS) + 6)]
+             "averaged over episodes, then the range over the driven and over the passive legs. Below the thesis "
+             "controller (omega = 0.5 rad/s), the trained models on the same legs.", "",
+             provenance(" ".join(["--placements", *map(str, models), f"--episodes {episodes} --seed {seed}"])), "",
+             header, "|" + "---|" * (len(PLACEMENT_COLUMNS) + 7)]
     for k, places in PLACEMENTS.items():
         for place, legs in places.items():
-            lines.append(f"| {k} | {place} | {placement_cells(legs, {}, episodes, seed)} |")
-            print(lines[-1], flush=True)
+            policies = ["thesis", *map(str, by_legs.get(tuple(sorted(legs)), []))]
+            for policy in policies:
+                name = "thesis controller" if policy == "thesis" else f"`{policy}`"
+                lines.append(f"| {k} | {place} | {legs_cell(legs)} | {name} "
+                             f"| {placement_cells(legs, {}, episodes, seed, policy)} |")
+                print(lines[-1], flush=True)
     return write_table("placements.md", lines)
 
 
-def placement_cells(legs: list[int], config_overrides: dict[str, Any], episodes: int, seed: int) -> str:
-    """The thesis controller on ``legs`` of ``PLACEMENT_ENV``: the legs (1 = rearmost),
-    ``PLACEMENT_COLUMNS``, the net turns of the driven and of the passive legs, and the
-    fraction of episodes ended early, as table cells."""
-    env_kwargs = {"actuated_legs": legs, **({"config_overrides": config_overrides} if config_overrides else {})}
-    _, summary = evaluate_policy_metrics(PLACEMENT_ENV, env_kwargs, "thesis", episodes, seed)
+def placement_cells(legs: list[int], config_overrides: dict[str, Any], episodes: int, seed: int,
+                    policy: str = "thesis") -> str:
+    """``policy`` (the thesis controller, or a model trained on these legs) on ``legs`` of
+    ``PLACEMENT_ENV``: ``PLACEMENT_COLUMNS``, the net turns of the driven and of the passive
+    legs, and the fraction of episodes ended early, as table cells."""
+    if policy == "thesis":
+        env_kwargs = {"actuated_legs": legs, **({"config_overrides": config_overrides} if config_overrides else {})}
+        _, summary = evaluate_policy_metrics(PLACEMENT_ENV, env_kwargs, "thesis", episodes, seed)
+    else:
+        _, summary = evaluate_policy_metrics(None, None, policy, episodes, seed)
     cells = " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}"
                        for key, _, spec in PLACEMENT_COLUMNS)
     turns = np.asarray(summary["leg_turns"])
     passive = np.setdiff1d(np.arange(len(turns)), legs)
-    return (f"{', '.join(str(leg + 1) for leg in legs)} | {cells} | {_value_range(turns[legs])} "
-            f"| {_value_range(turns[passive])} | {summary['fraction_ended_early']:.2f}")
+    return (f"{cells} | {_value_range(turns[legs])} | {_value_range(turns[passive])} "
+            f"| {summary['fraction_ended_early']:.2f}")
+
+
+def legs_cell(legs: list[int]) -> str:
+    """Leg indices as the tables print them (1 = rearmost)."""
+    return ", ".join(str(leg + 1) for leg in legs)
 
 
 #: torsion spring stiffnesses [N m/rad] (springs.torsion; 0 = the thesis robot) and the driven legs
@@ -431,7 +465,7 @@ def torsion_study(episodes: int, seed: int) -> str:
     for stiffness in TORSION_STIFFNESSES:
         for k, legs in TORSION_PLACEMENTS.items():
             overrides = {"springs.torsion": stiffness} if stiffness else {}
-            lines.append(f"| {stiffness:g} | {k} | {placement_cells(legs, overrides, episodes, seed)} |")
+            lines.append(f"| {stiffness:g} | {k} | {legs_cell(legs)} | {placement_cells(legs, overrides, episodes, seed)} |")
             print(lines[-1], flush=True)
     return write_table("torsion.md", lines)
 
@@ -737,7 +771,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--collect", nargs="+", type=Path, metavar="RUN_DIR",
                         help="copy these agents.train output directories into agents/models/ and stop")
     parser.add_argument("--springs", action="store_true", help="run the spring-stiffness study and stop")
-    parser.add_argument("--placements", action="store_true", help="run the leg-placement study and stop")
+    parser.add_argument("--placements", nargs="*", type=Path, metavar="MODEL",
+                        help="run the leg-placement study (the thesis controller, and these models on their legs) "
+                             "and stop")
     parser.add_argument("--torsion", action="store_true", help="run the basal torsion spring study and stop")
     parser.add_argument("--pareto", nargs="*", type=Path, metavar="MODEL",
                         help="the thesis controller's speed / CoT front against these models, and stop")
@@ -754,8 +790,11 @@ def main(argv: list[str] | None = None) -> None:
     if args.springs:
         print(spring_study(args.episodes, args.seed))
         return
-    if args.placements:
-        print(placement_study(args.episodes, args.seed))
+    if args.placements is not None:
+        try:
+            print(placement_study(args.episodes, args.seed, args.placements))
+        except ValueError as error:
+            parser.error(f"--placements: {error}")
         return
     if args.torsion:
         print(torsion_study(args.episodes, args.seed))

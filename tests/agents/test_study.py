@@ -192,3 +192,23 @@ def test_exploring_returns_pair_each_evaluation_with_the_nearest_progress_row(tm
     assert study.exploring_returns(tmp_path) == [(4000, -70.0, 5.0), (8000, -50.0, -3.0)]
     with pytest.raises(ValueError, match="rollout/ep_rew_mean"):
         study.exploring_returns(tmp_path / "missing")
+
+
+def _model_trained_on(directory: Path, env_id: str, env_kwargs: dict) -> Path:
+    directory.mkdir()
+    (directory / "model.zip").write_bytes(b"")
+    (directory / "env.json").write_text(json.dumps({"env_id": env_id, "env_kwargs": env_kwargs}))
+    return directory / "model.zip"
+
+
+def test_placement_models_are_grouped_by_their_driven_legs(tmp_path):
+    ends = _model_trained_on(tmp_path / "ends", "CiliaBotRate-v2", {"actuated_legs": [8, 0]})
+    odd = _model_trained_on(tmp_path / "odd", "CiliaBotRate-v2", {"actuated_legs": 5})
+    assert study.placement_models([ends, odd]) == {(0, 8): [ends], (0, 2, 4, 6, 8): [odd]}
+    torsion = _model_trained_on(tmp_path / "torsion", "CiliaBotRate-v2",
+                                {"actuated_legs": 3, "config_overrides": {"springs.torsion": 50.0}})
+    with pytest.raises(ValueError, match="actuated_legs only"):
+        study.placement_models([torsion])
+    unplaced = _model_trained_on(tmp_path / "unplaced", "CiliaBotRate-v2", {"actuated_legs": [1, 3]})
+    with pytest.raises(ValueError, match="none of the placements"):
+        study.placement_study(episodes=1, seed=0, models=[unplaced])
