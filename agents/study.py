@@ -27,19 +27,23 @@ import json
 import re
 import shutil
 import textwrap
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
+import torch
 import yaml
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from cilia_gym.policies import ThesisPolicy
 
 from .evaluate import evaluate_policy_metrics, resolve_env, run_episode, summarize
 from .metrics import circular_mean_deg, circular_spread_deg, robot_weight
-from .train import git_commit, make_env
+from .train import git_commit, load_hyperparams, make_env
 
 ROOT = Path(__file__).resolve().parent
 MODELS, RESULTS = ROOT / "models", ROOT / "results"
@@ -559,10 +563,12 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
 ENERGY_ENV, ENERGY_ENV_KWARGS = "CiliaBotRate-v2", {"ctrl_cost_weight": 0.01}  # the energy studies' env
 #: initial neighbour lags [deg] of the thesis controller's legs (robot.phase_lag; the thesis start is 90)
 ENERGY_LAGS = (0.0, 45.0, 90.0, 120.0, 180.0, -90.0, -45.0)
-#: action stds of the noise on the thesis controller: 0.075 and 0.56 are the initial gSDE action
-#: stds of the -v2 configs at log_std_init = -4 and -2 (medians over a rollout's states)
-EXPLORATION_STDS = (0.0, 0.075, 0.1, 0.25, 0.56)
+#: action stds of the noise on the thesis controller; 0.09 and 0.66 are about the initial gSDE
+#: action stds at log_std_init = -4 and -2 (``initial_action_std``, in the same results file)
+EXPLORATION_STDS = (0.0, 0.05, 0.09, 0.25, 0.66)
 EXPLORATION_HOLD_STEPS = 40  # the -v2 configs' sde_sample_freq: gSDE redraws its noise every 2 s
+ENERGY_STUDIES = ("v2_ppo_energy_rate_sde_kl", "v2_ppo_energy_rate_residual", "v2_ppo_energy_rate_residual_lowstd",
+                  "v2_ppo_energy_rate_residual_small_updates")
 ENERGY_HEADER = ("| return | speed [m/s] | actuation power [W] | CoT | wave order |", "|---|---|---|---|---|")
 
 
@@ -596,6 +602,32 @@ def exploring_returns(run_dir: Path) -> list[tuple[int, float, float]]:
     exploring = np.array([float(row["rollout/ep_rew_mean"]) for row in rows])
     return [(int(step), float(exploring[np.argmin(abs(steps - step))]), float(value))
             for step, value in zip(curves[0].timesteps, curves[0].returns)]
+
+
+def initial_action_std(study: str, seed: int = 0, steps: int = 200) -> float:
+    """The exploration of ``study``'s PPO policy before any update (built as ``agents.train``
+    builds it, with ``seed``): the median action std over the first ``steps`` states of a
+    thesis-gait episode, observations normalised by a fresh VecNormalize as at the start of
+    training."""
+    hp = load_hyperparams(CONFIG, study)
+    venv = DummyVecEnv([lambda: make_env(hp.env_id, **hp.env_kwargs)])
+    if hp.normalize_kwargs is not None:
+        venv = VecNormalize(venv, **hp.normalize_kwargs)
+    thesis = ThesisPolicy(venv.envs[0] if hp.normalize_kwargs is None else venv.venv.envs[0])
+    with warnings.catch_warnings():  # one env's rollout is not a multiple of the 16-env batch size
+        warnings.simplefilter("ignore", UserWarning)
+        model = PPO(env=venv, seed=seed, **hp.model_kwargs)
+    observations = [venv.reset()]
+    raw = venv.get_original_obs() if hp.normalize_kwargs is not None else observations[0]
+    for _ in range(steps - 1):
+        action, _ = thesis.predict(raw)
+        observation, *_ = venv.step(action)
+        observations.append(observation)
+        raw = venv.get_original_obs() if hp.normalize_kwargs is not None else observation
+    venv.close()
+    with torch.no_grad():
+        distribution = model.policy.get_distribution(torch.as_tensor(np.concatenate(observations)))
+    return float(np.median(distribution.distribution.stddev.numpy()))
 
 
 def energy_cells(config_overrides: dict[str, Any], episodes: int, seed: int, omega: float = 0.5,
@@ -648,6 +680,13 @@ def energy_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
               "seed.", "", "| noise std " + ENERGY_HEADER[0], "|---" + ENERGY_HEADER[1]]
     for std in EXPLORATION_STDS:
         lines.append(f"| {std:g} | {energy_cells({}, episodes, seed, noise_std=std)} |")
+        print(lines[-1], flush=True)
+    lines += ["", "The initial exploration of the energy studies (`initial_action_std`: the median action std of the "
+              "freshly built PPO policy, seed 0, over the first 200 states of a thesis-gait episode):", "",
+              "| study | log_std_init | action std |", "|---|---|---|"]
+    for study in ENERGY_STUDIES:
+        log_std = load_hyperparams(CONFIG, study).model_kwargs["policy_kwargs"]["log_std_init"]
+        lines.append(f"| `{study}` | {log_std:g} | {initial_action_std(study):.3f} |")
         print(lines[-1], flush=True)
     for run_dir in run_dirs:
         lines += ["", f"### `{run_dir}`", "",

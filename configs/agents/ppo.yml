@@ -80,7 +80,8 @@ _v2_sde: &v2_sde
   <<: *v1
   use_sde: true
   sde_sample_freq: 40
-  # gSDE's log_std scales the noise weights: -2 gives an action std of ~0.5 on 64 tanh features
+  # gSDE's log_std scales the noise weights: -2 gives an action std of ~0.66 on 64 tanh features
+  # (the thesis gait's states, agents/results/energy_landscape.md)
   policy_kwargs: "dict(log_std_init=-2, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
 v2_ppo_full_rate_sde:
@@ -210,13 +211,13 @@ v2_ppo_energy_rate_residual:
   description: as v2_ppo_energy_rate_sde_kl (reward = speed - 0.01 x actuation power), PPO learning a residual on the thesis controller
   env_kwargs: {ctrl_cost_weight: 0.01}
 
-# gSDE at log_std_init=-2 explores with an action std of ~0.56, whose power costs more than the
+# gSDE at log_std_init=-2 explores with an action std of ~0.66, whose power costs more than the
 # gait's own: the exploring episodes return about -70 where the thesis gait returns 67.8
-# (agents/results/energy_landscape.md); at -4 the action std is ~0.075
+# (agents/results/energy_landscape.md); at -4 the action std is ~0.09
 v2_ppo_energy_rate_residual_lowstd:
   <<: *v2_residual
   env: CiliaBotRate-v2
-  description: as v2_ppo_energy_rate_residual (reward = speed - 0.01 x actuation power, a residual on the thesis controller), exploring with an initial action std of ~0.075 instead of ~0.56
+  description: as v2_ppo_energy_rate_residual (reward = speed - 0.01 x actuation power, a residual on the thesis controller), exploring with an initial action std of ~0.09 instead of ~0.66
   env_kwargs: {ctrl_cost_weight: 0.01}
   policy_kwargs: "dict(log_std_init=-4, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
@@ -226,7 +227,7 @@ v2_ppo_energy_rate_residual_lowstd:
 v2_ppo_energy_rate_residual_small_updates:
   <<: *v2_residual
   env: CiliaBotRate-v2
-  description: as v2_ppo_energy_rate_residual_lowstd (reward = speed - 0.01 x actuation power, a residual on the thesis controller, initial action std ~0.075), with 8,192 samples per update, target_kl 0.01 and learning rate 1e-4
+  description: as v2_ppo_energy_rate_residual_lowstd (reward = speed - 0.01 x actuation power, a residual on the thesis controller, initial action std ~0.09), with 8,192 samples per update, target_kl 0.01 and learning rate 1e-4
   env_kwargs: {ctrl_cost_weight: 0.01}
   policy_kwargs: "dict(log_std_init=-4, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   n_steps: 512
@@ -364,7 +365,8 @@ ppo_full_rate_sde:
   description: as ppo_full_rate, PPO with state-dependent exploration (gSDE)
   use_sde: true
   sde_sample_freq: 8
-  # gSDE's log_std scales the noise weights: -2 gives an action std of ~0.5 on 64 tanh features
+  # gSDE's log_std scales the noise weights: -2 gives an action std of ~0.66 on 64 tanh features
+  # (the thesis gait's states, agents/results/energy_landscape.md)
   policy_kwargs: "dict(log_std_init=-2, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
 ppo_full_rate_dt025:

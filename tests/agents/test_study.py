@@ -212,3 +212,12 @@ def test_placement_models_are_grouped_by_their_driven_legs(tmp_path):
     unplaced = _model_trained_on(tmp_path / "unplaced", "CiliaBotRate-v2", {"actuated_legs": [1, 3]})
     with pytest.raises(ValueError, match="none of the placements"):
         study.placement_study(episodes=1, seed=0, models=[unplaced])
+
+
+def test_gsde_exploration_scales_with_exp_log_std_init():
+    # same seed, same network and states: only the noise weights' scale differs, by exp(-2 - -4);
+    # SB3's gSDE adds 1e-6 to each action's variance
+    loud = study.initial_action_std("v2_ppo_energy_rate_residual", steps=20)
+    quiet = study.initial_action_std("v2_ppo_energy_rate_residual_lowstd", steps=20)
+    assert 0.0 < quiet < loud < 1.0
+    np.testing.assert_allclose((loud**2 - 1e-6) / (quiet**2 - 1e-6), np.exp(4.0), rtol=1e-4)
