@@ -235,6 +235,20 @@ v2_ppo_energy_rate_residual_small_updates:
   target_kl: 0.01
   learning_rate: !!float 1e-4
 
+# with small updates the exploring return still drifted down: plain Gaussian noise, redrawn at
+# every step, asks whether gSDE's held noise (a hidden state PPO's gradient does not model) is the cause
+v2_ppo_energy_rate_residual_gaussian:
+  <<: *v2_residual
+  env: CiliaBotRate-v2
+  description: as v2_ppo_energy_rate_residual_small_updates (reward = speed - 0.01 x actuation power, a residual on the thesis controller, 8,192 samples per update, target_kl 0.01, learning rate 1e-4), exploring with independent Gaussian noise of std 0.09 at every step instead of gSDE
+  env_kwargs: {ctrl_cost_weight: 0.01}
+  use_sde: false
+  policy_kwargs: "dict(log_std_init=-2.4, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  n_steps: 512
+  batch_size: 1024
+  target_kl: 0.01
+  learning_rate: !!float 1e-4
+
 # which legs to actuate (the thesis' open question), PPO beside agents.study --placements' thesis
 # controller on the same legs: a residual on it, so each starts from that controller's gait.
 # 11 placements, so a budget of 150k steps each, where the torsion50 residual's curves were flat

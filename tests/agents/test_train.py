@@ -17,6 +17,10 @@ from agents import evaluate, study, train
 AGENT_CONFIG = study.CONFIG
 
 
+#: the energy studies that start from another exploration noise than their family's
+LOG_STD_INIT = {"_lowstd": -4.0, "_small_updates": -4.0, "_gaussian": -2.4}
+
+
 @pytest.mark.slow
 def test_agent_configs_build_the_intended_ppo_models():
     v1 = {
@@ -47,6 +51,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_energy_rate_residual_lowstd": ("CiliaBotRate-v2", 9),
         "v2_ppo_reduced5_rate_residual": ("CiliaBotRate-v2", 5),
         "v2_ppo_energy_rate_residual_small_updates": ("CiliaBotRate-v2", 9),
+        "v2_ppo_energy_rate_residual_gaussian": ("CiliaBotRate-v2", 9),
         # the placements of agents.study --placements, k = 1, 2, 3 legs
         **{f"v2_ppo_place{k}_{place}_rate_residual": ("CiliaBotRate-v2", k)
            for k, places in ((1, "rear centre front"), (2, "rear centre spread front"), (3, "rear centre spread front"))
@@ -55,7 +60,8 @@ def test_agent_configs_build_the_intended_ppo_models():
     # (n_steps, batch, gamma): the 0.25 s control period keeps the 0.05 s configs' horizons in seconds
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
                **{name: (128, 256, 0.99) for name in expected if name.startswith(("v1_", "v2_"))},
-               "v2_ppo_energy_rate_residual_small_updates": (512, 1024, 0.99)}
+               "v2_ppo_energy_rate_residual_small_updates": (512, 1024, 0.99),
+               "v2_ppo_energy_rate_residual_gaussian": (512, 1024, 0.99)}
     assert sorted(study.STUDIES) == sorted(expected)
     for name in expected:
         hp = train.load_hyperparams(AGENT_CONFIG, name)
@@ -68,12 +74,13 @@ def test_agent_configs_build_the_intended_ppo_models():
         assert (hp.n_envs, model.n_steps, model.batch_size, model.n_epochs) == (n_envs, n_steps, batch_size, 10)
         # gSDE's log_std is one per (latent feature, action); the tuning attempt starts lower
         residual = "_residual" in name
-        small_updates = name.endswith("_small_updates")
-        assert model.use_sde == ("_sde" in name or residual), name
+        small_updates = name.endswith(("_small_updates", "_gaussian"))
+        assert model.use_sde == (("_sde" in name or residual) and not name.endswith("_gaussian")), name
         target_kl = 0.01 if small_updates else 0.05 if name.endswith("_kl") or residual else None
         assert model.target_kl == target_kl and model.learning_rate == (1e-4 if small_updates else 3e-4), name
         assert (hp.residual is not None) == residual, name
-        log_std = -4.0 if name.endswith(("_lowstd", "_small_updates")) else -2.0 if model.use_sde else -1.0
+        log_std = next((value for suffix, value in LOG_STD_INIT.items() if name.endswith(suffix)),
+                       -2.0 if model.use_sde else -1.0)
         assert np.allclose(model.policy.log_std.detach().numpy(), log_std), name
         assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
         env.close()
