@@ -630,6 +630,15 @@ def initial_action_std(study: str, seed: int = 0, steps: int = 200) -> float:
     return float(np.median(distribution.distribution.stddev.numpy()))
 
 
+def energy_weight() -> float:
+    """The weight [N] of ``ENERGY_ENV``'s robot, the one in its cost of transport."""
+    env = make_env(ENERGY_ENV, **ENERGY_ENV_KWARGS)
+    try:
+        return robot_weight(env.unwrapped.scene.config)
+    finally:
+        env.close()
+
+
 def energy_cells(config_overrides: dict[str, Any], episodes: int, seed: int, omega: float = 0.5,
                  noise_std: float = 0.0) -> str:
     """The thesis controller at ``omega`` on ``ENERGY_ENV`` with ``config_overrides``, plus
@@ -660,7 +669,8 @@ def energy_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
     lines = [f"## The thesis gait under the energy reward ({ENERGY_ENV}, {ENERGY_ENV_KWARGS})", "",
              "reward = speed - 0.01 x actuation power per control step (400 steps of 0.05 s); "
              f"{episodes} episodes of 20 s from seed {seed}, mean ± std over episodes. Actuation power: positive "
-             "work / 20 s.", "",
+             f"work / 20 s. The robot's weight (cost of transport = work / (weight x distance)): {energy_weight():.1f} N.",
+             "",
              provenance(f"--energy {' '.join(str(d) for d in run_dirs)} --episodes {episodes} --seed {seed}"), "",
              "### The thesis controller's rate omega (all legs, the thesis start: lags of 90 deg)", "",
              "| omega [rad/s] " + ENERGY_HEADER[0], "|---" + ENERGY_HEADER[1]]
