@@ -413,27 +413,65 @@ def placement_study(episodes: int, seed: int, models: list[Path] = ()) -> str:
              "controller (omega = 0.5 rad/s), the trained models on the same legs.", "",
              provenance(" ".join(["--placements", *map(str, models), f"--episodes {episodes} --seed {seed}"])), "",
              header, "|" + "---|" * (len(PLACEMENT_COLUMNS) + 7)]
+    bars: list[tuple[str, dict[str, Any], list[dict[str, Any]]]] = []  # (label, thesis, models' summaries)
     for k, places in PLACEMENTS.items():
         for place, legs in places.items():
-            policies = ["thesis", *map(str, by_legs.get(tuple(sorted(legs)), []))]
-            for policy in policies:
+            trained = list(map(str, by_legs.get(tuple(sorted(legs)), [])))
+            summaries = []
+            for policy in ["thesis", *trained]:
+                summary = placement_summary(legs, {}, episodes, seed, policy)
+                summaries.append(summary)
                 name = "thesis controller" if policy == "thesis" else f"`{policy}`"
-                lines.append(f"| {k} | {place} | {legs_cell(legs)} | {name} "
-                             f"| {placement_cells(legs, {}, episodes, seed, policy)} |")
+                lines.append(f"| {k} | {place} | {legs_cell(legs)} | {name} | {placement_cells(summary, legs)} |")
                 print(lines[-1], flush=True)
+            if trained:
+                bars.append((f"{legs_cell(legs)}\n({place.split(' (')[0]})", summaries[0], summaries[1:]))
+    if bars:
+        placement_figure(bars, episodes, seed)
+        lines += ["", "![speed and cost of transport of each placement](placements.png)"]
     return write_table("placements.md", lines)
 
 
-def placement_cells(legs: list[int], config_overrides: dict[str, Any], episodes: int, seed: int,
-                    policy: str = "thesis") -> str:
-    """``policy`` (the thesis controller, or a model trained on these legs) on ``legs`` of
-    ``PLACEMENT_ENV``: ``PLACEMENT_COLUMNS``, the net turns of the driven and of the passive
-    legs, and the fraction of episodes ended early, as table cells."""
+def placement_figure(bars: list[tuple[str, dict[str, Any], list[dict[str, Any]]]], episodes: int, seed: int) -> Path:
+    """``agents/results/placements.png``: speed and cost of transport of the thesis controller
+    and of the trained models (their mean, with each model as a dot) on each placement."""
+    from cilia_gym.plotting import subplots
+
+    figure, (speed_axes, cost_axes) = subplots(2, 1, figsize=(11.0, 6.5), sharex=True)
+    x = np.arange(len(bars))
+    for axes, key, label in ((speed_axes, "forward_speed", "speed [m/s]"), (cost_axes, "cost_of_transport", "CoT")):
+        thesis = [summary[key]["mean"] for _, summary, _ in bars]
+        trained = [[model[key]["mean"] for model in models] for _, _, models in bars]
+        axes.bar(x - 0.2, thesis, 0.4, color="0.6", label="thesis controller (omega = 0.5 rad/s)")
+        axes.bar(x + 0.2, [np.mean(values) for values in trained], 0.4, color="tab:blue", label="PPO (residual)")
+        for i, values in enumerate(trained):
+            axes.plot(np.full(len(values), x[i] + 0.2), values, "k.", ms=4)
+        axes.set_ylabel(label)
+        axes.grid(alpha=0.3, axis="y")
+    speed_axes.legend(fontsize=8)
+    cost_axes.set_xticks(x, [label for label, _, _ in bars], fontsize=7)
+    cost_axes.set_xlabel("driven legs (1 = rearmost); the others passive")
+    speed_axes.set_title(f"Which legs to actuate ({PLACEMENT_ENV}, {episodes} episodes from seed {seed})", fontsize=9)
+    figure.tight_layout()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    out = RESULTS / "placements.png"
+    figure.savefig(out, dpi=110)
+    return out
+
+
+def placement_summary(legs: list[int], config_overrides: dict[str, Any], episodes: int, seed: int,
+                      policy: str = "thesis") -> dict[str, Any]:
+    """The evaluation summary of ``policy`` (the thesis controller, or a model trained on
+    these legs) on ``legs`` of ``PLACEMENT_ENV`` with ``config_overrides``."""
     if policy == "thesis":
         env_kwargs = {"actuated_legs": legs, **({"config_overrides": config_overrides} if config_overrides else {})}
-        _, summary = evaluate_policy_metrics(PLACEMENT_ENV, env_kwargs, "thesis", episodes, seed)
-    else:
-        _, summary = evaluate_policy_metrics(None, None, policy, episodes, seed)
+        return evaluate_policy_metrics(PLACEMENT_ENV, env_kwargs, "thesis", episodes, seed)[1]
+    return evaluate_policy_metrics(None, None, policy, episodes, seed)[1]
+
+
+def placement_cells(summary: dict[str, Any], legs: list[int]) -> str:
+    """A placement's evaluation ``summary`` as table cells: ``PLACEMENT_COLUMNS``, the net
+    turns of the driven (``legs``) and of the passive legs, and the fraction ended early."""
     cells = " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}"
                        for key, _, spec in PLACEMENT_COLUMNS)
     turns = np.asarray(summary["leg_turns"])
@@ -469,7 +507,8 @@ def torsion_study(episodes: int, seed: int) -> str:
     for stiffness in TORSION_STIFFNESSES:
         for k, legs in TORSION_PLACEMENTS.items():
             overrides = {"springs.torsion": stiffness} if stiffness else {}
-            lines.append(f"| {stiffness:g} | {k} | {legs_cell(legs)} | {placement_cells(legs, overrides, episodes, seed)} |")
+            summary = placement_summary(legs, overrides, episodes, seed)
+            lines.append(f"| {stiffness:g} | {k} | {legs_cell(legs)} | {placement_cells(summary, legs)} |")
             print(lines[-1], flush=True)
     return write_table("torsion.md", lines)
 
