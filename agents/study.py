@@ -413,7 +413,7 @@ def placement_study(episodes: int, seed: int, models: list[Path] = ()) -> str:
              "controller (omega = 0.5 rad/s), the trained models on the same legs.", "",
              provenance(" ".join(["--placements", *map(str, models), f"--episodes {episodes} --seed {seed}"])), "",
              header, "|" + "---|" * (len(PLACEMENT_COLUMNS) + 7)]
-    bars: list[tuple[str, dict[str, Any], list[dict[str, Any]]]] = []  # (label, thesis, models' summaries)
+    bars: list[PlacementBar] = []
     for k, places in PLACEMENTS.items():
         for place, legs in places.items():
             trained = list(map(str, by_legs.get(tuple(sorted(legs)), [])))
@@ -425,14 +425,22 @@ def placement_study(episodes: int, seed: int, models: list[Path] = ()) -> str:
                 lines.append(f"| {k} | {place} | {legs_cell(legs)} | {name} | {placement_cells(summary, legs)} |")
                 print(lines[-1], flush=True)
             if trained:
-                bars.append((f"{legs_cell(legs)}\n({place.split(' (')[0]})", summaries[0], summaries[1:]))
+                bars.append(PlacementBar(f"{legs_cell(legs)}\n({place.split(' (')[0]})", summaries[0], summaries[1:]))
     if bars:
         placement_figure(bars, episodes, seed)
         lines += ["", "![speed and cost of transport of each placement](placements.png)"]
     return write_table("placements.md", lines)
 
 
-def placement_figure(bars: list[tuple[str, dict[str, Any], list[dict[str, Any]]]], episodes: int, seed: int) -> Path:
+class PlacementBar(NamedTuple):
+    """One placement in :func:`placement_figure`: its tick label and evaluation summaries."""
+
+    label: str
+    thesis: dict[str, Any]
+    models: list[dict[str, Any]]
+
+
+def placement_figure(bars: list[PlacementBar], episodes: int, seed: int) -> Path:
     """``agents/results/placements.png``: speed and cost of transport of the thesis controller
     and of the trained models (their mean, with each model as a dot) on each placement."""
     from cilia_gym.plotting import subplots
@@ -440,16 +448,17 @@ def placement_figure(bars: list[tuple[str, dict[str, Any], list[dict[str, Any]]]
     figure, (speed_axes, cost_axes) = subplots(2, 1, figsize=(11.0, 6.5), sharex=True)
     x = np.arange(len(bars))
     for axes, key, label in ((speed_axes, "forward_speed", "speed [m/s]"), (cost_axes, "cost_of_transport", "CoT")):
-        thesis = [summary[key]["mean"] for _, summary, _ in bars]
-        trained = [[model[key]["mean"] for model in models] for _, _, models in bars]
+        thesis = [bar.thesis[key]["mean"] for bar in bars]
+        trained = [[model[key]["mean"] for model in bar.models] for bar in bars]
         axes.bar(x - 0.2, thesis, 0.4, color="0.6", label="thesis controller (omega = 0.5 rad/s)")
-        axes.bar(x + 0.2, [np.mean(values) for values in trained], 0.4, color="tab:blue", label="PPO (residual)")
+        axes.bar(x + 0.2, [np.mean(values) for values in trained], 0.4, color="tab:blue",
+                 label="trained models (mean; dots: each model)")
         for i, values in enumerate(trained):
             axes.plot(np.full(len(values), x[i] + 0.2), values, "k.", ms=4)
         axes.set_ylabel(label)
         axes.grid(alpha=0.3, axis="y")
     speed_axes.legend(fontsize=8)
-    cost_axes.set_xticks(x, [label for label, _, _ in bars], fontsize=7)
+    cost_axes.set_xticks(x, [bar.label for bar in bars], fontsize=7)
     cost_axes.set_xlabel("driven legs (1 = rearmost); the others passive")
     speed_axes.set_title(f"Which legs to actuate ({PLACEMENT_ENV}, {episodes} episodes from seed {seed})", fontsize=9)
     figure.tight_layout()

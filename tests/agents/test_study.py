@@ -229,7 +229,7 @@ def test_placement_figure_draws_the_thesis_controller_beside_the_models(tmp_path
     def summary(speed, cost):
         return {"forward_speed": {"mean": speed}, "cost_of_transport": {"mean": cost}}
 
-    bars = [("1\n(rear)", summary(0.09, 0.44), [summary(0.13, 0.9)]),
-            ("1, 9\n(spread)", summary(0.1, 0.54), [summary(0.22, 1.1), summary(0.2, 1.0)])]
+    bars = [study.PlacementBar("1\n(rear)", summary(0.09, 0.44), [summary(0.13, 0.9)]),
+            study.PlacementBar("1, 9\n(spread)", summary(0.1, 0.54), [summary(0.22, 1.1), summary(0.2, 1.0)])]
     out = study.placement_figure(bars, episodes=3, seed=100)
     assert out == tmp_path / "placements.png" and out.stat().st_size > 10_000
