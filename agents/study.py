@@ -616,7 +616,7 @@ ENERGY_LAGS = (0.0, 45.0, 90.0, 120.0, 180.0, -90.0, -45.0)
 EXPLORATION_STDS = (0.0, 0.05, 0.09, 0.25, 0.66)
 EXPLORATION_HOLD_STEPS = 40  # the -v2 configs' sde_sample_freq: gSDE redraws its noise every 2 s
 ENERGY_STUDIES = ("v2_ppo_energy_rate_sde_kl", "v2_ppo_energy_rate_residual", "v2_ppo_energy_rate_residual_lowstd",
-                  "v2_ppo_energy_rate_residual_small_updates")
+                  "v2_ppo_energy_rate_residual_small_updates", "v2_ppo_energy_rate_residual_gaussian")
 ENERGY_HEADER = ("| return | speed [m/s] | actuation power [W] | CoT | wave order |", "|---|---|---|---|---|")
 
 
