@@ -584,7 +584,7 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
         lines.append(f"| {point.name} | {point.speed:.3f} | {point.cost_of_transport:.2f} | "
                      f"{'' if reference is None else f'{reference:.3f}'} | {verdict} |")
         print(lines[-1], flush=True)
-    figure, axes = subplots(1, 1, figsize=(6.5, 4.5))
+    figure, axes = subplots(1, 1, figsize=(10.5, 4.5))
     axes.plot([p.cost_of_transport for p in front], [p.speed for p in front], "k.-",
               label="thesis controller, omega sweep (labels: omega [rad/s])")
     for point, omega in zip(front, PARETO_OMEGAS):
@@ -598,11 +598,11 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     axes.set_xlabel("cost of transport")
     axes.set_ylabel("speed [m/s]")
     axes.grid(alpha=0.3)
-    axes.legend(fontsize=7)
+    axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: the points fill the axes
     axes.set_title(f"speed against cost of transport ({PARETO_ENV}, {episodes} episodes each)", fontsize=9)
     figure.tight_layout()
     RESULTS.mkdir(parents=True, exist_ok=True)
-    figure.savefig(RESULTS / "pareto_rate.png", dpi=110)
+    figure.savefig(RESULTS / "pareto_rate.png", dpi=110, bbox_inches="tight")
     text = "\n".join(lines) + "\n"
     (RESULTS / "pareto_rate.md").write_text(text)
     return text
