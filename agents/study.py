@@ -860,6 +860,14 @@ def updates_study(run_dirs: list[Path], window: float = 2e5) -> str:
     return text
 
 
+def _print_or_refuse(parser: argparse.ArgumentParser, option: str, study) -> None:
+    """Print what ``study()`` returns; its ValueError becomes a usage error naming ``--option``."""
+    try:
+        print(study())
+    except ValueError as error:
+        parser.error(f"--{option}: {error}")
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m agents.study", description=__doc__.split("\n")[0])
     parser.add_argument("--study", action="append", choices=sorted(STUDIES), help="default: all")
@@ -888,38 +896,18 @@ def main(argv: list[str] | None = None) -> None:
         print(spring_study(args.episodes, args.seed))
         return
     if args.placements is not None:
-        try:
-            print(placement_study(args.episodes, args.seed, args.placements))
-        except ValueError as error:
-            parser.error(f"--placements: {error}")
-        return
+        return _print_or_refuse(parser, "placements", lambda: placement_study(args.episodes, args.seed, args.placements))
     if args.torsion:
         print(torsion_study(args.episodes, args.seed))
         return
     if args.pareto is not None:
-        try:
-            print(pareto_study(args.pareto, args.episodes, args.seed))
-        except ValueError as error:
-            parser.error(f"--pareto: {error}")
-        return
+        return _print_or_refuse(parser, "pareto", lambda: pareto_study(args.pareto, args.episodes, args.seed))
     if args.curve:
-        try:
-            print(curve_study(args.curve, args.episodes, args.seed))
-        except ValueError as error:
-            parser.error(f"--curve: {error}")
-        return
+        return _print_or_refuse(parser, "curve", lambda: curve_study(args.curve, args.episodes, args.seed))
     if args.updates:
-        try:
-            print(updates_study(args.updates))
-        except ValueError as error:
-            parser.error(f"--updates: {error}")
-        return
+        return _print_or_refuse(parser, "updates", lambda: updates_study(args.updates))
     if args.energy is not None:
-        try:
-            print(energy_study(args.energy, args.episodes, args.seed))
-        except ValueError as error:
-            parser.error(f"--energy: {error}")
-        return
+        return _print_or_refuse(parser, "energy", lambda: energy_study(args.energy, args.episodes, args.seed))
     if args.collect:
         for run_dir in args.collect:
             print(f"{run_dir} -> {collect_run(run_dir)}")

@@ -56,13 +56,17 @@ def test_wall_clock_of_a_resumed_run_is_that_of_a_run_that_went_straight_through
     np.testing.assert_allclose(3600 * hours, [10, 20, 25, 30])
 
 
+def _progress_log(run_dir: Path, segment: str, text: str) -> None:
+    """An agents.train progress log: ``segment`` is ``logs`` or ``logs_resumed_at_<N>``."""
+    (run_dir / segment).mkdir()
+    (run_dir / segment / "progress.csv").write_text(text)
+
+
 def test_update_statistics_follow_the_run_that_went_straight_through(tmp_path):
     header = "time/total_timesteps,train/approx_kl,train/clip_fraction,train/std\n"
-    (tmp_path / "logs").mkdir()
     # the first row has no update yet; the rows past 4096 were lost work of a stopped process
-    (tmp_path / "logs" / "progress.csv").write_text(header + "2048,,,\n4096,0.01,0.1,0.5\n6144,0.9,0.9,0.9\n")
-    (tmp_path / "logs_resumed_at_4096").mkdir()
-    (tmp_path / "logs_resumed_at_4096" / "progress.csv").write_text(header + "6144,0.02,0.2,0.4\n8192,0.04,0.3,0.3\n")
+    _progress_log(tmp_path, "logs", header + "2048,,,\n4096,0.01,0.1,0.5\n6144,0.9,0.9,0.9\n")
+    _progress_log(tmp_path, "logs_resumed_at_4096", header + "6144,0.02,0.2,0.4\n8192,0.04,0.3,0.3\n")
     run = study.update_statistics(tmp_path)
     assert run.timesteps.tolist() == [4096, 6144, 8192]
     assert run.approx_kl.tolist() == [0.01, 0.02, 0.04] and run.std.tolist() == [0.5, 0.4, 0.3]
@@ -182,11 +186,9 @@ def test_held_noise_is_held_for_its_steps_then_redrawn_and_clipped():
 
 def test_exploring_returns_pair_each_evaluation_with_the_nearest_progress_row(tmp_path):
     header = "time/total_timesteps,rollout/ep_rew_mean\n"
-    (tmp_path / "logs").mkdir()
-    (tmp_path / "logs" / "progress.csv").write_text(header + "2048,\n4096,-70\n6144,-60\n8192,-99\n")
+    _progress_log(tmp_path, "logs", header + "2048,\n4096,-70\n6144,-60\n8192,-99\n")
     # resumed at 6144: the first process's row at 8192 was lost work
-    (tmp_path / "logs_resumed_at_6144").mkdir()
-    (tmp_path / "logs_resumed_at_6144" / "progress.csv").write_text(header + "8192,-50\n")
+    _progress_log(tmp_path, "logs_resumed_at_6144", header + "8192,-50\n")
     (tmp_path / "eval").mkdir()
     np.savez(tmp_path / "eval" / "evaluations.npz", timesteps=np.array([4000, 8000]), results=np.array([[5.0], [-3.0]]))
     assert study.exploring_returns(tmp_path) == [(4000, -70.0, 5.0), (8000, -50.0, -3.0)]
