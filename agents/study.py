@@ -861,10 +861,11 @@ def updates_study(run_dirs: list[Path], window: float = 2e5) -> str:
 
 
 def _print_or_refuse(parser: argparse.ArgumentParser, option: str, study) -> None:
-    """Print what ``study()`` returns; its ValueError becomes a usage error naming ``--option``."""
+    """Print what ``study()`` returns; its ValueError or FileNotFoundError (a model or run
+    file that is not there) becomes a usage error naming ``--option``."""
     try:
         print(study())
-    except ValueError as error:
+    except (ValueError, FileNotFoundError) as error:
         parser.error(f"--{option}: {error}")
 
 

@@ -154,6 +154,14 @@ def test_pareto_study_refuses_a_model_of_other_dynamics(tmp_path):
         study.pareto_study([model], episodes=1, seed=0)
 
 
+@pytest.mark.parametrize("option", ["--pareto", "--placements"])
+def test_a_missing_model_is_a_usage_error_naming_the_option(option, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        study.main([option, str(tmp_path / "no_model.zip"), "--episodes", "1"])
+    assert exit_info.value.code == 2
+    assert f"{option}: policy: " in capsys.readouterr().err
+
+
 def test_value_range_cells():
     assert study._value_range(np.array([-1.5, -1.48])) == "-1.50 to -1.48"
     assert study._value_range(np.array([0.281, 0.283])) == "0.28"
