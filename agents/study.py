@@ -9,6 +9,7 @@
     python -m agents.study --pareto [MODEL ...]   # the thesis controller's speed / CoT front against models
     python -m agents.study --updates RUN_DIR [...]  # PPO's update sizes (KL, clip fraction, std) along runs
     python -m agents.study --energy [RUN_DIR ...]  # the thesis gait under the energy reward: rate, lag, noise
+    python -m agents.study --seeds MODEL MODEL [...]  # a study's seeds: mean, std, interval over seeds
 
 For each study, evaluates every committed model under ``agents/models/<study>_seed*/``
 and the named policies on the study's env (episodes seeded ``seed``, ``seed + 1``, ...),
@@ -281,7 +282,7 @@ def run_study(study: str, episodes: int, seed: int) -> str:
     header = "| policy | " + " | ".join(label for _, label, _ in COLUMNS) + " | ended early | training |"
     lines = [f"## {study}: {definition.question}", "", f"`{env_id}` with {env_kwargs or 'default kwargs'}, "
              f"{episodes} episodes of 20 s from seed {seed} (mean ± std over episodes).", "",
-             provenance(f"--springs --episodes {episodes} --seed {seed}"), "", header,
+             provenance(f"--study {study} --episodes {episodes} --seed {seed}"), "", header,
              "|" + "---|" * (len(COLUMNS) + 3)]
 
     def add_row(name: str, summary: dict[str, Any], training: str = "") -> None:
@@ -761,6 +762,76 @@ def study_of(run_dir: Path) -> str:
     return re.sub(r"_seed\d+$", "", run_dir.name)
 
 
+def run_dir_of(model: Path) -> Path:
+    """The ``agents.train`` run directory of a model file: its own directory for
+    ``model.zip``, the one above for ``checkpoints/ppo_N_steps.zip`` and ``best/best_model.zip``."""
+    return model.parent.parent if model.parent.name in ("checkpoints", "best") else model.parent
+
+
+SEED_COLUMNS = PLACEMENT_COLUMNS + (("fraction_ended_early", "ended early", ".2f"),)
+SEED_INTERVAL = 0.95
+
+
+def mean_interval(values: list[float], level: float = SEED_INTERVAL) -> tuple[float, float]:
+    """The Student-t interval at ``level`` of the mean of ``values`` (seeds: n - 1 degrees of
+    freedom, the sample standard deviation); ValueError for fewer than two values."""
+    from scipy import stats
+
+    if len(values) < 2:
+        raise ValueError(f"an interval over seeds needs at least 2 seeds, got {len(values)}")
+    mean = float(np.mean(values))
+    half_width = stats.t.ppf(0.5 + level / 2, len(values) - 1) * np.std(values, ddof=1) / np.sqrt(len(values))
+    return mean - half_width, mean + half_width
+
+
+def _seed_cells(summary: dict[str, Any]) -> str:
+    return " | ".join(f"{summary[key]['mean']:{spec}}" if key == "fraction_ended_early" else
+                      f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in SEED_COLUMNS)
+
+
+def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
+    """Models of one study (files of ``<study>_seed<S>/`` run directories, see
+    :func:`run_dir_of`, all on one env) on the same held-out episodes: a row per seed, their mean ± std over seeds, the
+    Student-t interval of the mean speed over seeds (``SEED_INTERVAL``), and the study's
+    named policies on its env: ``agents/results/<study>_seeds.md``. ValueError for models of
+    several studies or envs, or fewer than two."""
+    studies = {study_of(run_dir_of(model)) for model in models}
+    if len(studies) != 1 or not studies <= set(STUDIES):
+        raise ValueError(f"expected models in <study>_seed<S> directories of one study of {CONFIG}, "
+                         f"got {sorted(studies)}")
+    if len(models) < 2:
+        raise ValueError(f"expected the models of at least 2 seeds, got {len(models)}")
+    study = studies.pop()
+    envs = {json.dumps(resolve_env(str(model), None, None), sort_keys=True) for model in models}
+    if len(envs) > 1:
+        raise ValueError(f"the models of {study} were trained on different envs: {sorted(envs)}")
+    env_id, env_kwargs = json.loads(envs.pop())
+    header = "| policy | " + " | ".join(label for _, label, _ in SEED_COLUMNS) + " |"
+    lines = [f"# {study}: the seeds on held-out episodes", "", f"{STUDIES[study].question}.", "",
+             f"`{env_id}` with {env_kwargs or 'default kwargs'}, {episodes} episodes of 20 s from seed {seed} "
+             "(mean ± std over episodes).", "",
+             provenance(f"--seeds {' '.join(str(model) for model in models)} --episodes {episodes} --seed {seed}"),
+             "", header, "|" + "---|" * (len(SEED_COLUMNS) + 1)]
+    speeds = []
+    for model in models:
+        summary = evaluate_policy_metrics(None, None, str(model), episodes, seed)[1]
+        speeds.append(summary["forward_speed"]["mean"])
+        lines.append(f"| {model} | {_seed_cells(summary)} |")
+    low, high = mean_interval(speeds)
+    lines.append(f"| **PPO, mean ± std over {len(models)} seeds** | {np.mean(speeds):.3f} ± {np.std(speeds):.3f} |"
+                 + " |" * (len(SEED_COLUMNS) - 1))
+    definition = STUDIES[study]
+    for policy in definition.named:
+        for on_env in definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),):
+            summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)[1]
+            label = policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})"
+            lines.append(f"| {label} | {_seed_cells(summary)} |")
+    lines += ["", f"{SEED_INTERVAL:.0%} interval of the mean speed over the {len(models)} seeds (Student t, "
+              f"{len(models) - 1} degrees of freedom, sample std): [{low:.4f}, {high:.4f}] m/s; "
+              + ("it excludes 0." if low > 0 or high < 0 else "it contains 0.")]
+    return write_table(f"{study}_seeds.md", lines)
+
+
 def curve_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
     """The learning curves of ``agents.train`` run directories ``<study>_seed<S>`` of one
     study, finished or not, with the thesis controller's return on the study's env where it
@@ -890,6 +961,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--energy", nargs="*", type=Path, metavar="RUN_DIR",
                         help="the thesis gait under the energy reward (its rate, lag and exploration noise; these "
                              "runs' exploring against deterministic returns), and stop")
+    parser.add_argument("--seeds", nargs="+", type=Path, metavar="MODEL",
+                        help="models of one study's seeds on held-out episodes, with the interval of their mean "
+                             "speed over seeds, and stop")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes: expected >= 1, got {args.episodes}")
@@ -909,6 +983,8 @@ def main(argv: list[str] | None = None) -> None:
         return _print_or_refuse(parser, "updates", lambda: updates_study(args.updates))
     if args.energy is not None:
         return _print_or_refuse(parser, "energy", lambda: energy_study(args.energy, args.episodes, args.seed))
+    if args.seeds:
+        return _print_or_refuse(parser, "seeds", lambda: seeds_study(args.seeds, args.episodes, args.seed))
     if args.collect:
         for run_dir in args.collect:
             print(f"{run_dir} -> {collect_run(run_dir)}")

@@ -162,6 +162,50 @@ def test_a_missing_model_is_a_usage_error_naming_the_option(option, tmp_path, ca
     assert f"{option}: policy: " in capsys.readouterr().err
 
 
+def test_the_interval_over_seeds_is_students_t_on_the_sample_std():
+    low, high = study.mean_interval([1.0, 2.0, 3.0])
+    half_width = 4.302652729911275 / np.sqrt(3)  # t(0.975, 2 dof) x sample std 1 / sqrt(3)
+    assert (low, high) == pytest.approx((2.0 - half_width, 2.0 + half_width))
+    assert study.mean_interval([1.0, 3.0], level=0.5) == pytest.approx((1.0, 3.0))  # t(0.75, 1) = 1
+    with pytest.raises(ValueError, match="at least 2 seeds"):
+        study.mean_interval([1.0])
+
+
+def test_seeds_study_tabulates_each_seed_and_the_interval_of_their_mean(tmp_path, monkeypatch):
+    models = []
+    for seed, speed in enumerate((0.010, 0.020, 0.015)):
+        run_dir = tmp_path / f"v2_ppo_shear_sde_kl_seed{seed}"
+        (run_dir / "checkpoints").mkdir(parents=True)
+        (run_dir / "env.json").write_text(json.dumps({"env_id": "CiliaBotShear-v2", "env_kwargs": {}}))
+        models.append(run_dir / ("model.zip" if seed else "checkpoints/ppo_100_steps.zip"))
+        models[-1].write_text(str(speed))
+    metric = {key: {"mean": 0.5, "std": 0.0} for key in ("cost_of_transport", "wave_order", "turning_fraction")}
+
+    def fake_metrics(env_id, env_kwargs, policy, episodes, seed):
+        speed = float(Path(policy).read_text()) if policy.endswith(".zip") else 0.0
+        return [], {"forward_speed": {"mean": speed, "std": 0.0}, "fraction_ended_early": {"mean": 0.0}, **metric}
+
+    monkeypatch.setattr(study, "evaluate_policy_metrics", fake_metrics)
+    monkeypatch.setattr(study, "RESULTS", tmp_path / "results")
+    text = study.seeds_study(models, episodes=1, seed=100)
+    assert "| **PPO, mean ± std over 3 seeds** | 0.015 ± 0.004 |" in text
+    low, high = study.mean_interval([0.010, 0.020, 0.015])
+    assert f"[{low:.4f}, {high:.4f}] m/s; it excludes 0." in text
+    # shear has no thesis controller: it is the P-law on the rate env of the same version
+    assert [line.split(" | ")[0] for line in text.splitlines()[-5:-2]] == [
+        "| thesis (on CiliaBotRate-v2)", "| zero", "| random"]
+    assert (tmp_path / "results" / "v2_ppo_shear_sde_kl_seeds.md").read_text() == text
+
+
+def test_seeds_study_refuses_one_seed_or_models_of_two_studies(tmp_path):
+    one = tmp_path / "v2_ppo_shear_sde_kl_seed0" / "model.zip"
+    other = tmp_path / "v2_ppo_full_rate_sde_kl_seed0" / "model.zip"
+    with pytest.raises(ValueError, match="at least 2 seeds"):
+        study.seeds_study([one], episodes=1, seed=0)
+    with pytest.raises(ValueError, match="one study"):
+        study.seeds_study([one, other], episodes=1, seed=0)
+
+
 def test_value_range_cells():
     assert study._value_range(np.array([-1.5, -1.48])) == "-1.50 to -1.48"
     assert study._value_range(np.array([0.281, 0.283])) == "0.28"
