@@ -768,7 +768,7 @@ def run_dir_of(model: Path) -> Path:
     return model.parent.parent if model.parent.name in ("checkpoints", "best") else model.parent
 
 
-SEED_COLUMNS = PLACEMENT_COLUMNS + (("fraction_ended_early", "ended early", ".2f"),)
+SEED_COLUMNS = PLACEMENT_COLUMNS + (("fraction_ended_early", "ended early", ".2f"),)  # the last one a plain number
 SEED_INTERVAL = 0.95
 
 
@@ -785,8 +785,8 @@ def mean_interval(values: list[float], level: float = SEED_INTERVAL) -> tuple[fl
 
 
 def _seed_cells(summary: dict[str, Any]) -> str:
-    return " | ".join(f"{summary[key]['mean']:{spec}}" if key == "fraction_ended_early" else
-                      f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in SEED_COLUMNS)
+    cells = [f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in SEED_COLUMNS[:-1]]
+    return " | ".join(cells + [f"{summary['fraction_ended_early']:.2f}"])
 
 
 def seeds_study(models: list[Path], episodes: int, seed: int) -> str:

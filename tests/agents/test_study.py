@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from agents import study
+from agents.evaluate import METRICS, summarize
 
 
 def test_thesis_rows_run_where_the_thesis_controller_is_defined():
@@ -179,11 +180,12 @@ def test_seeds_study_tabulates_each_seed_and_the_interval_of_their_mean(tmp_path
         (run_dir / "env.json").write_text(json.dumps({"env_id": "CiliaBotShear-v2", "env_kwargs": {}}))
         models.append(run_dir / ("model.zip" if seed else "checkpoints/ppo_100_steps.zip"))
         models[-1].write_text(str(speed))
-    metric = {key: {"mean": 0.5, "std": 0.0} for key in ("cost_of_transport", "wave_order", "turning_fraction")}
-
     def fake_metrics(env_id, env_kwargs, policy, episodes, seed):
+        # one episode row in agents.evaluate's format, summarised by its own summarize
         speed = float(Path(policy).read_text()) if policy.endswith(".zip") else 0.0
-        return [], {"forward_speed": {"mean": speed, "std": 0.0}, "fraction_ended_early": {"mean": 0.0}, **metric}
+        row = {name: 0.5 for name in METRICS} | {"forward_speed": speed, "ended_early": False,
+                                                 "mean_action": [0.0], "leg_turns": [0.0]}
+        return [row], summarize([row])
 
     monkeypatch.setattr(study, "evaluate_policy_metrics", fake_metrics)
     monkeypatch.setattr(study, "RESULTS", tmp_path / "results")
