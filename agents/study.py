@@ -768,7 +768,9 @@ def run_dir_of(model: Path) -> Path:
     return model.parent.parent if model.parent.name in ("checkpoints", "best") else model.parent
 
 
-SEED_COLUMNS = PLACEMENT_COLUMNS + (("fraction_ended_early", "ended early", ".2f"),)  # the last one a plain number
+# speeds to 0.1 mm/s: the shear gaits walk ~0.015 m/s; the last column is a plain number
+SEED_COLUMNS = (("forward_speed", "speed [m/s]", ".4f"),) + PLACEMENT_COLUMNS[1:] + (
+    ("fraction_ended_early", "ended early", ".2f"),)
 SEED_INTERVAL = 0.95
 
 
@@ -818,7 +820,7 @@ def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
         speeds.append(summary["forward_speed"]["mean"])
         lines.append(f"| {model} | {_seed_cells(summary)} |")
     low, high = mean_interval(speeds)
-    lines.append(f"| **PPO, mean ± std over {len(models)} seeds** | {np.mean(speeds):.3f} ± {np.std(speeds):.3f} |"
+    lines.append(f"| **PPO, mean ± std over {len(models)} seeds** | {np.mean(speeds):.4f} ± {np.std(speeds):.4f} |"
                  + " |" * (len(SEED_COLUMNS) - 1))
     definition = STUDIES[study]
     for policy in definition.named:
