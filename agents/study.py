@@ -768,9 +768,8 @@ def run_dir_of(model: Path) -> Path:
     return model.parent.parent if model.parent.name in ("checkpoints", "best") else model.parent
 
 
-# speeds to 0.1 mm/s: the shear gaits walk ~0.015 m/s; the last column is a plain number
-SEED_COLUMNS = (("forward_speed", "speed [m/s]", ".4f"),) + PLACEMENT_COLUMNS[1:] + (
-    ("fraction_ended_early", "ended early", ".2f"),)
+# speeds to 0.1 mm/s: the shear gaits walk ~0.015 m/s
+SEED_COLUMNS = (("forward_speed", "speed [m/s]", ".4f"),) + PLACEMENT_COLUMNS[1:]
 SEED_INTERVAL = 0.95
 
 
@@ -787,16 +786,18 @@ def mean_interval(values: list[float], level: float = SEED_INTERVAL) -> tuple[fl
 
 
 def _seed_cells(summary: dict[str, Any]) -> str:
-    cells = [f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in SEED_COLUMNS[:-1]]
+    """``SEED_COLUMNS`` (mean ± std over episodes) and the fraction ended early."""
+    cells = [f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in SEED_COLUMNS]
     return " | ".join(cells + [f"{summary['fraction_ended_early']:.2f}"])
 
 
 def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
     """Models of one study (files of ``<study>_seed<S>/`` run directories, see
-    :func:`run_dir_of`, all on one env) on the same held-out episodes: a row per seed, their mean ± std over seeds, the
-    Student-t interval of the mean speed over seeds (``SEED_INTERVAL``), and the study's
-    named policies on its env: ``agents/results/<study>_seeds.md``. ValueError for models of
-    several studies or envs, or fewer than two."""
+    :func:`run_dir_of`, all on one env) on the same held-out episodes: a row per seed, their
+    mean ± std over seeds, the Student-t interval of the mean speed over seeds
+    (``SEED_INTERVAL``), and the study's named policies on its env:
+    ``agents/results/<study>_seeds.md``. ValueError for models of several studies or envs,
+    or fewer than two."""
     studies = {study_of(run_dir_of(model)) for model in models}
     if len(studies) != 1 or not studies <= set(STUDIES):
         raise ValueError(f"expected models in <study>_seed<S> directories of one study of {CONFIG}, "
@@ -808,12 +809,12 @@ def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
     if len(envs) > 1:
         raise ValueError(f"the models of {study} were trained on different envs: {sorted(envs)}")
     env_id, env_kwargs = json.loads(envs.pop())
-    header = "| policy | " + " | ".join(label for _, label, _ in SEED_COLUMNS) + " |"
+    header = "| policy | " + " | ".join(label for _, label, _ in SEED_COLUMNS) + " | ended early |"
     lines = [f"# {study}: the seeds on held-out episodes", "", f"{STUDIES[study].question}.", "",
              f"`{env_id}` with {env_kwargs or 'default kwargs'}, {episodes} episodes of 20 s from seed {seed} "
              "(mean ± std over episodes).", "",
              provenance(f"--seeds {' '.join(str(model) for model in models)} --episodes {episodes} --seed {seed}"),
-             "", header, "|" + "---|" * (len(SEED_COLUMNS) + 1)]
+             "", header, "|" + "---|" * (len(SEED_COLUMNS) + 2)]
     speeds = []
     for model in models:
         summary = evaluate_policy_metrics(None, None, str(model), episodes, seed)[1]
@@ -821,7 +822,7 @@ def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
         lines.append(f"| {model} | {_seed_cells(summary)} |")
     low, high = mean_interval(speeds)
     lines.append(f"| **PPO, mean ± std over {len(models)} seeds** | {np.mean(speeds):.4f} ± {np.std(speeds):.4f} |"
-                 + " |" * (len(SEED_COLUMNS) - 1))
+                 + " |" * len(SEED_COLUMNS))
     definition = STUDIES[study]
     for policy in definition.named:
         for on_env in definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),):

@@ -180,6 +180,7 @@ def test_seeds_study_tabulates_each_seed_and_the_interval_of_their_mean(tmp_path
         (run_dir / "env.json").write_text(json.dumps({"env_id": "CiliaBotShear-v2", "env_kwargs": {}}))
         models.append(run_dir / ("model.zip" if seed else "checkpoints/ppo_100_steps.zip"))
         models[-1].write_text(str(speed))
+
     def fake_metrics(env_id, env_kwargs, policy, episodes, seed):
         # one episode row in agents.evaluate's format, summarised by its own summarize
         speed = float(Path(policy).read_text()) if policy.endswith(".zip") else 0.0
