@@ -1,0 +1,10 @@
+config: configs/agents/ppo.yml
+study: v2_ppo_place3_centre_rate_residual
+seed: 0
+timesteps: 300000
+out: runs/agents/v2_ppo_place3_centre_rate_residual_seed0
+resume: runs/agents/v2_ppo_place3_centre_rate_residual_seed0/model.zip
+n_envs: 16
+eval_freq: 25000
+eval_episodes: 3
+checkpoint_freq: 25000
