@@ -591,11 +591,12 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     for point, omega in zip(front, PARETO_OMEGAS):
         axes.annotate(f"{omega:g}", (point.cost_of_transport, point.speed), textcoords="offset points", xytext=(4, -10),
                       fontsize=7)
-    for point in trained:
+    for index, point in enumerate(trained):
         path = Path(point.name)
-        run = path.parent.parent if path.parent.name in ("checkpoints", "best") else path.parent
+        run = run_dir_of(path)
         label = run.name if run == path.parent else f"{run.name}, {path.stem}"
-        axes.plot(point.cost_of_transport, point.speed, "o", label=label)
+        # the colour cycle repeats after 10 points: a new marker for each round of it
+        axes.plot(point.cost_of_transport, point.speed, "osD^v"[index // 10 % 5], label=label)
     axes.set_xlabel("cost of transport")
     axes.set_ylabel("speed [m/s]")
     axes.grid(alpha=0.3)
