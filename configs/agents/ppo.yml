@@ -237,7 +237,7 @@ v2_ppo_energy_rate_residual_small_updates:
 
 # with small updates the exploring return still drifted down: plain Gaussian noise, redrawn at
 # every step, asks whether gSDE's held noise (a hidden state PPO's gradient does not model) is the cause
-v2_ppo_energy_rate_residual_gaussian:
+v2_ppo_energy_rate_residual_gaussian: &v2_energy_gaussian
   <<: *v2_residual
   env: CiliaBotRate-v2
   description: as v2_ppo_energy_rate_residual_small_updates (reward = speed - 0.01 x actuation power, a residual on the thesis controller, 8,192 samples per update, target_kl 0.01, learning rate 1e-4), exploring with independent Gaussian noise of std 0.09 at every step instead of gSDE
@@ -248,6 +248,13 @@ v2_ppo_energy_rate_residual_gaussian:
   batch_size: 1024
   target_kl: 0.01
   learning_rate: !!float 1e-4
+
+# the thesis controller's return under this reward is not smooth in omega (docs/agents.md): 0.52 rad/s
+# returns 72.4 where 0.5 returns 67.8, and the residual from 0.5 did not find it in 150k steps
+v2_ppo_energy_rate_residual_w052_gaussian:
+  <<: *v2_energy_gaussian
+  description: as v2_ppo_energy_rate_residual_gaussian (reward = speed - 0.01 x actuation power, per-step Gaussian noise, small updates), PPO learning a residual on the thesis controller at omega = 0.52 rad/s, the best return of its omega sweep, instead of 0.5
+  residual: {policy: thesis, policy_kwargs: {omega: 0.52}, scale: 1.0}
 
 # which legs to actuate (the thesis' open question), PPO beside agents.study --placements' thesis
 # controller on the same legs: a residual on it, so each starts from that controller's gait.

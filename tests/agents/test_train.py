@@ -52,6 +52,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_reduced5_rate_residual": ("CiliaBotRate-v2", 5),
         "v2_ppo_energy_rate_residual_small_updates": ("CiliaBotRate-v2", 9),
         "v2_ppo_energy_rate_residual_gaussian": ("CiliaBotRate-v2", 9),
+        "v2_ppo_energy_rate_residual_w052_gaussian": ("CiliaBotRate-v2", 9),
         # the placements of agents.study --placements, k = 1, 2, 3 legs
         **{f"v2_ppo_place{k}_{place}_rate_residual": ("CiliaBotRate-v2", k)
            for k, places in ((1, "rear centre front"), (2, "rear centre spread front"), (3, "rear centre spread front"))
@@ -61,7 +62,8 @@ def test_agent_configs_build_the_intended_ppo_models():
     rollout = {"ppo_full_rate_dt025": (256, 64, 0.95), "ppo_reduced3_rate_dt025": (256, 64, 0.95),
                **{name: (128, 256, 0.99) for name in expected if name.startswith(("v1_", "v2_"))},
                "v2_ppo_energy_rate_residual_small_updates": (512, 1024, 0.99),
-               "v2_ppo_energy_rate_residual_gaussian": (512, 1024, 0.99)}
+               "v2_ppo_energy_rate_residual_gaussian": (512, 1024, 0.99),
+               "v2_ppo_energy_rate_residual_w052_gaussian": (512, 1024, 0.99)}
     assert sorted(study.STUDIES) == sorted(expected)
     for name in expected:
         hp = train.load_hyperparams(AGENT_CONFIG, name)
@@ -90,6 +92,9 @@ def test_agent_configs_build_the_intended_ppo_models():
         hp = train.load_hyperparams(AGENT_CONFIG, name)
         assert (definition.env_id, definition.env_kwargs, definition.question) == (hp.env_id, hp.env_kwargs,
                                                                                    hp.description), name
+    # the one residual whose base is not the thesis gait's omega
+    base = train.load_hyperparams(AGENT_CONFIG, "v2_ppo_energy_rate_residual_w052_gaussian").residual
+    assert (base.policy, base.policy_kwargs) == ("thesis", {"omega": 0.52})
     energy = train.load_hyperparams(AGENT_CONFIG, "ppo_energy_rate")
     assert 0.005 <= energy.env_kwargs["ctrl_cost_weight"] <= 0.01
 
