@@ -531,8 +531,9 @@ def _value_range(values: np.ndarray) -> str:
 
 
 PARETO_ENV = "CiliaBotRate-v2"
-#: the thesis controller's omega [rad/s] for its speed / cost-of-transport front; 1 is the action bound
-PARETO_OMEGAS = (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0)
+#: the thesis controller's omega [rad/s] for its speed / cost-of-transport front, up to the action
+#: bound 1: fine, because its cost of transport is not smooth in omega (docs/agents.md)
+PARETO_OMEGAS = tuple(round(0.1 + 0.01 * step, 2) for step in range(91))
 
 
 class ParetoPoint(NamedTuple):
@@ -541,40 +542,56 @@ class ParetoPoint(NamedTuple):
     cost_of_transport: float
 
 
-def front_speed(front: list[ParetoPoint], cost_of_transport: float) -> float | None:
-    """The thesis front's speed at ``cost_of_transport``: linear between its points (which
-    rise in both speed and cost), its top speed beyond its costliest point (more cost buys
-    no more speed within the action bound), None below its cheapest point."""
-    costs = np.array([point.cost_of_transport for point in front])
-    if cost_of_transport < costs.min():
+def pareto_front(points: list[ParetoPoint]) -> list[ParetoPoint]:
+    """The points of ``points`` that no other one dominates (as fast at no more cost, or
+    faster at the same cost), by rising cost: along them the speed rises too."""
+    front: list[ParetoPoint] = []
+    for point in sorted(points, key=lambda point: (point.cost_of_transport, -point.speed)):
+        if not front or point.speed > front[-1].speed:
+            front.append(point)
+    return front
+
+
+def front_speed(sweep: list[ParetoPoint], cost_of_transport: float) -> float | None:
+    """The speed of the front of ``sweep`` (:func:`pareto_front`) at ``cost_of_transport``:
+    linear between its points, its top speed beyond its costliest point (more cost buys no
+    more speed within the action bound), None below its cheapest point."""
+    front = pareto_front(sweep)
+    if cost_of_transport < front[0].cost_of_transport:
         return None
-    order = np.argsort(costs)
-    return float(np.interp(cost_of_transport, costs[order], [front[i].speed for i in order]))
+    return float(np.interp(cost_of_transport, [point.cost_of_transport for point in front],
+                           [point.speed for point in front]))
 
 
 def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     """The thesis controller's (speed, cost of transport) front over ``PARETO_OMEGAS`` on
     ``PARETO_ENV`` against trained models (each on its own env, which must have the front's
     dynamics): ``agents/results/pareto_rate.md`` and ``pareto_rate.png``. A model dominates
-    the front where it is faster than the front at its own cost of transport."""
+    the front where it is faster than the front at its own cost of transport; the front is
+    the sweep's points that no other one dominates (:func:`pareto_front`)."""
     from cilia_gym.plotting import subplots
 
     for model in models:
         env_id, env_kwargs = resolve_env(str(model), None, None)
         if env_id != PARETO_ENV or set(env_kwargs) - {"ctrl_cost_weight"}:
             raise ValueError(f"{model} trained on {env_id} {env_kwargs}, not on {PARETO_ENV}'s dynamics")
-    front = []
+    sweep = []
     for omega in PARETO_OMEGAS:
         _, summary = evaluate_policy_metrics(PARETO_ENV, {}, "thesis", episodes, seed, policy_kwargs={"omega": omega})
-        front.append(ParetoPoint(f"thesis, omega = {omega:g}", summary["forward_speed"]["mean"],
+        sweep.append(ParetoPoint(f"thesis, omega = {omega:g}", summary["forward_speed"]["mean"],
                                  summary["cost_of_transport"]["mean"]))
+    front = pareto_front(sweep)
     lines = [f"## The thesis controller's speed / cost-of-transport front against PPO ({PARETO_ENV})", "",
              provenance(f"--pareto {' '.join(str(model) for model in models)} --episodes {episodes} --seed {seed}"), "",
              f"{episodes} episodes of 20 s from seed {seed}, means over "
-             "episodes. A model dominates the front where it is faster than the front at its own cost of transport "
-             "(linear between the front's points, and its top speed beyond the costliest one).", "", "| policy | speed [m/s] | CoT | front's speed at this CoT | dominates |",
-             "|---|---|---|---|---|"]
-    lines += [f"| {point.name} | {point.speed:.3f} | {point.cost_of_transport:.2f} | | |" for point in front]
+             f"episodes; the thesis controller at omega = {PARETO_OMEGAS[0]:g} to {PARETO_OMEGAS[-1]:g} rad/s in steps "
+             f"of {PARETO_OMEGAS[1] - PARETO_OMEGAS[0]:g}. Its front: the {len(front)} of these {len(sweep)} points "
+             "that no other one dominates (as fast at no more cost), marked 'front'. A model dominates the front "
+             "where it is faster than the front at its own cost of transport (linear between the front's points, "
+             "and its top speed beyond the costliest one).", "",
+             "| policy | speed [m/s] | CoT | front's speed at this CoT | dominates |", "|---|---|---|---|---|"]
+    lines += [f"| {point.name} | {point.speed:.4f} | {point.cost_of_transport:.4f} | | "
+              f"{'front' if point in front else ''} |" for point in sweep]
     trained = []
     for model in models:
         _, summary = evaluate_policy_metrics(None, None, str(model), episodes, seed)
@@ -582,15 +599,17 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
         trained.append(point)
         reference = front_speed(front, point.cost_of_transport)
         verdict = "cheaper than every thesis gait" if reference is None else ("yes" if point.speed > reference else "no")
-        lines.append(f"| {point.name} | {point.speed:.3f} | {point.cost_of_transport:.2f} | "
-                     f"{'' if reference is None else f'{reference:.3f}'} | {verdict} |")
+        lines.append(f"| {point.name} | {point.speed:.4f} | {point.cost_of_transport:.4f} | "
+                     f"{'' if reference is None else f'{reference:.4f}'} | {verdict} |")
         print(lines[-1], flush=True)
     figure, axes = subplots(1, 1, figsize=(10.5, 4.5))
+    axes.plot([p.cost_of_transport for p in sweep], [p.speed for p in sweep], ".", color="0.6", markersize=4,
+              label=f"thesis controller, omega = {PARETO_OMEGAS[0]:g} to {PARETO_OMEGAS[-1]:g} rad/s")
     axes.plot([p.cost_of_transport for p in front], [p.speed for p in front], "k.-",
-              label="thesis controller, omega sweep (labels: omega [rad/s])")
-    for point, omega in zip(front, PARETO_OMEGAS):
-        axes.annotate(f"{omega:g}", (point.cost_of_transport, point.speed), textcoords="offset points", xytext=(4, -10),
-                      fontsize=7)
+              label="its front (labels: omega [rad/s])")
+    for point in front:
+        axes.annotate(point.name.rsplit(" ", 1)[-1], (point.cost_of_transport, point.speed), textcoords="offset points",
+                      xytext=(4, -10), fontsize=7)
     for index, point in enumerate(trained):
         path = Path(point.name)
         run = run_dir_of(path)
@@ -611,6 +630,8 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
 
 
 ENERGY_ENV, ENERGY_ENV_KWARGS = "CiliaBotRate-v2", {"ctrl_cost_weight": 0.01}  # the energy studies' env
+#: the thesis controller's omega [rad/s] in the energy landscape table (the Pareto front's is finer)
+ENERGY_OMEGAS = (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0)
 #: initial neighbour lags [deg] of the thesis controller's legs (robot.phase_lag; the thesis start is 90)
 ENERGY_LAGS = (0.0, 45.0, 90.0, 120.0, 180.0, -90.0, -45.0)
 #: action stds of the noise on the thesis controller; 0.09 and 0.66 are about the initial gSDE
@@ -713,7 +734,7 @@ def energy_cells(config_overrides: dict[str, Any], episodes: int, seed: int, ome
 
 def energy_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
     """The thesis gait's neighbourhood under the energy reward (``ENERGY_ENV``): the thesis
-    controller over ``PARETO_OMEGAS``, over initial lags ``ENERGY_LAGS`` and with held
+    controller over ``ENERGY_OMEGAS``, over initial lags ``ENERGY_LAGS`` and with held
     exploration noise of ``EXPLORATION_STDS``; then the exploring against the deterministic
     returns of ``run_dirs`` (:func:`exploring_returns`). ``agents/results/energy_landscape.md``."""
     lines = [f"## The thesis gait under the energy reward ({ENERGY_ENV}, {ENERGY_ENV_KWARGS})", "",
@@ -724,7 +745,7 @@ def energy_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
              provenance(f"--energy {' '.join(str(d) for d in run_dirs)} --episodes {episodes} --seed {seed}"), "",
              "### The thesis controller's rate omega (all legs, the thesis start: lags of 90 deg)", "",
              "| omega [rad/s] " + ENERGY_HEADER[0], "|---" + ENERGY_HEADER[1]]
-    for omega in PARETO_OMEGAS:
+    for omega in ENERGY_OMEGAS:
         lines.append(f"| {omega:g} | {energy_cells({}, episodes, seed, omega=omega)} |")
         print(lines[-1], flush=True)
     lines += ["", "### Its initial lag (omega = 0.5 rad/s; `robot.initial_state: metachronal`, `robot.phase_lag`)", "",

@@ -141,10 +141,22 @@ def test_curve_study_names_a_directory_that_is_no_run(tmp_path):
 def test_the_thesis_front_is_linear_between_its_points_and_flat_beyond_them():
     front = [study.ParetoPoint("fast", 0.75, 1.06), study.ParetoPoint("slow", 0.1, 0.4),
              study.ParetoPoint("thesis", 0.4, 0.65)]
-    assert study.front_speed(front, 0.65) == pytest.approx(0.4)
-    assert study.front_speed(front, 0.855) == pytest.approx(0.575)
-    assert study.front_speed(front, 2.0) == pytest.approx(0.75)  # more cost buys no more speed
-    assert study.front_speed(front, 0.3) is None  # cheaper than every point of the front
+    # points that another one dominates (slower at more cost) change nothing
+    sweep = front + [study.ParetoPoint("dip", 0.35, 0.7), study.ParetoPoint("costlier twin", 0.4, 0.66)]
+    for points in (front, sweep):
+        assert study.front_speed(points, 0.65) == pytest.approx(0.4)
+        assert study.front_speed(points, 0.855) == pytest.approx(0.575)
+        assert study.front_speed(points, 2.0) == pytest.approx(0.75)  # more cost buys no more speed
+        assert study.front_speed(points, 0.3) is None  # cheaper than every point of the front
+
+
+def test_the_pareto_front_keeps_the_points_no_other_one_dominates_by_rising_cost():
+    point = study.ParetoPoint
+    sweep = [point("a", 0.40, 0.65), point("b", 0.35, 0.59), point("c", 0.36, 0.63), point("d", 0.42, 0.64),
+             point("e", 0.42, 0.70), point("f", 0.30, 0.60), point("g", 0.42, 0.64)]
+    # c is slower than d at a lower cost, so on the front; a is slower than d at more cost; e and g
+    # are as fast as d at more and at the same cost
+    assert [p.name for p in study.pareto_front(sweep)] == ["b", "c", "d"]
 
 
 def test_pareto_study_refuses_a_model_of_other_dynamics(tmp_path):
