@@ -31,6 +31,7 @@ import textwrap
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Iterator
 from typing import Any, NamedTuple
 
 import gymnasium as gym
@@ -274,6 +275,17 @@ def metric_cells(summary: dict[str, Any]) -> str:
     return " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS)
 
 
+def named_policy_summaries(definition: Study, env_id: str, env_kwargs: dict[str, Any], episodes: int,
+                           seed: int) -> Iterator[tuple[str, dict[str, Any]]]:
+    """(label, evaluation summary) of each named policy of ``definition`` on ``env_id`` with
+    ``env_kwargs``, and of the thesis controller also on the study's other thesis envs,
+    labelled "thesis (on <env>)"."""
+    for policy in definition.named:
+        for on_env in definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),):
+            summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)[1]
+            yield (policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})"), summary
+
+
 def run_study(study: str, episodes: int, seed: int) -> str:
     definition = STUDIES[study]
     env_id, env_kwargs = definition.env_id, definition.env_kwargs
@@ -302,13 +314,10 @@ def run_study(study: str, episodes: int, seed: int) -> str:
             cells.append(f"{mean_over_seeds(key, values):{spec}} ± {spread_over_seeds(key, values):{spec}}")
         lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
     thesis_return = None
-    for policy in definition.named:
-        envs = definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),)
-        for on_env in envs:
-            _, summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)
-            add_row(policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})", summary)
-            if policy == "thesis" and on_env == (env_id, env_kwargs):
-                thesis_return = summary["episode_return"]["mean"]
+    for label, summary in named_policy_summaries(definition, env_id, env_kwargs, episodes, seed):
+        add_row(label, summary)
+        if label == "thesis":
+            thesis_return = summary["episode_return"]["mean"]
 
     curves = load_curves(directories)
     figure = learning_curves(study, curves, RESULTS / f"{study}_learning.png", thesis_return)
@@ -845,12 +854,8 @@ def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
     low, high = mean_interval(speeds)
     lines.append(f"| **PPO, mean ± std over {len(models)} seeds** | {np.mean(speeds):.4f} ± {np.std(speeds):.4f} |"
                  + " |" * len(SEED_COLUMNS))
-    definition = STUDIES[study]
-    for policy in definition.named:
-        for on_env in definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),):
-            summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)[1]
-            label = policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})"
-            lines.append(f"| {label} | {_seed_cells(summary)} |")
+    for label, summary in named_policy_summaries(STUDIES[study], env_id, env_kwargs, episodes, seed):
+        lines.append(f"| {label} | {_seed_cells(summary)} |")
     lines += ["", f"{SEED_INTERVAL:.0%} interval of the mean speed over the {len(models)} seeds (Student t, "
               f"{len(models) - 1} degrees of freedom, sample std): [{low:.4f}, {high:.4f}] m/s; "
               + ("it excludes 0." if low > 0 or high < 0 else "it contains 0.")]
