@@ -572,6 +572,17 @@ def front_speed(sweep: list[ParetoPoint], cost_of_transport: float) -> float | N
                            [point.speed for point in front]))
 
 
+def front_cost(sweep: list[ParetoPoint], speed: float) -> float | None:
+    """The cost of transport of the front of ``sweep`` at ``speed``: linear between its
+    points, its cheapest cost below its slowest point, None beyond its fastest point. A point
+    is faster than the front at its own cost exactly when it is cheaper than the front at its
+    own speed: along the front, speed and cost rise together."""
+    front = pareto_front(sweep)
+    if speed > front[-1].speed:
+        return None
+    return float(np.interp(speed, [point.speed for point in front], [point.cost_of_transport for point in front]))
+
+
 def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     """The thesis controller's (speed, cost of transport) front over ``PARETO_OMEGAS`` on
     ``PARETO_ENV`` against trained models (each on its own env, which must have the front's
@@ -597,19 +608,23 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
              f"of {PARETO_OMEGAS[1] - PARETO_OMEGAS[0]:g}. Its front: the {len(front)} of these {len(sweep)} points "
              "that no other one dominates (as fast at no more cost), marked 'front'. A model dominates the front "
              "where it is faster than the front at its own cost of transport (linear between the front's points, "
-             "and its top speed beyond the costliest one).", "",
-             "| policy | speed [m/s] | CoT | front's speed at this CoT | dominates |", "|---|---|---|---|---|"]
-    lines += [f"| {point.name} | {point.speed:.4f} | {point.cost_of_transport:.4f} | | "
+             "and its top speed beyond the costliest one), which is the same as cheaper than the front at its own "
+             "speed.", "",
+             "| policy | speed [m/s] | CoT | front's speed at this CoT | front's CoT at this speed | dominates |",
+             "|---|---|---|---|---|---|"]
+    lines += [f"| {point.name} | {point.speed:.4f} | {point.cost_of_transport:.4f} | | | "
               f"{'front' if point in front else ''} |" for point in sweep]
     trained = []
     for model in models:
         _, summary = evaluate_policy_metrics(None, None, str(model), episodes, seed)
         point = ParetoPoint(str(model), summary["forward_speed"]["mean"], summary["cost_of_transport"]["mean"])
         trained.append(point)
-        reference = front_speed(front, point.cost_of_transport)
+        reference, reference_cost = front_speed(front, point.cost_of_transport), front_cost(front, point.speed)
         verdict = "cheaper than every thesis gait" if reference is None else ("yes" if point.speed > reference else "no")
         lines.append(f"| {point.name} | {point.speed:.4f} | {point.cost_of_transport:.4f} | "
-                     f"{'' if reference is None else f'{reference:.4f}'} | {verdict} |")
+                     f"{'' if reference is None else f'{reference:.4f}'} | "
+                     f"{'faster than every thesis gait' if reference_cost is None else f'{reference_cost:.4f}'} | "
+                     f"{verdict} |")
         print(lines[-1], flush=True)
     figure, axes = subplots(1, 1, figsize=(10.5, 4.5))
     axes.plot([p.cost_of_transport for p in sweep], [p.speed for p in sweep], ".", color="0.6", markersize=4,

@@ -148,6 +148,9 @@ def test_the_thesis_front_is_linear_between_its_points_and_flat_beyond_them():
         assert study.front_speed(points, 0.855) == pytest.approx(0.575)
         assert study.front_speed(points, 2.0) == pytest.approx(0.75)  # more cost buys no more speed
         assert study.front_speed(points, 0.3) is None  # cheaper than every point of the front
+        assert study.front_cost(points, 0.575) == pytest.approx(0.855)
+        assert study.front_cost(points, 0.05) == pytest.approx(0.4)  # slower than every point: the cheapest cost
+        assert study.front_cost(points, 0.8) is None  # faster than every point of the front
 
 
 def test_the_pareto_front_keeps_the_points_no_other_one_dominates_by_rising_cost():
