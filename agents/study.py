@@ -541,8 +541,11 @@ def _value_range(values: np.ndarray) -> str:
 
 PARETO_ENV = "CiliaBotRate-v2"
 #: the thesis controller's omega [rad/s] for its speed / cost-of-transport front, up to the action
-#: bound 1: fine, because its cost of transport is not smooth in omega (docs/agents.md)
-PARETO_OMEGAS = tuple(round(0.1 + 0.01 * step, 2) for step in range(91))
+#: bound 1, in fine steps because its cost of transport is not smooth in omega (docs/agents.md),
+#: finer still next to the thesis gait, where the energy-aware runs' gaits are
+PARETO_STEPS = ((0.1, 1.0, 0.01), (0.5, 0.54, 0.001))
+PARETO_OMEGAS = tuple(sorted({round(start + step * index, 3) for start, stop, step in PARETO_STEPS
+                              for index in range(round((stop - start) / step) + 1)}))
 
 
 class ParetoPoint(NamedTuple):
@@ -604,8 +607,9 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     lines = [f"## The thesis controller's speed / cost-of-transport front against PPO ({PARETO_ENV})", "",
              provenance(f"--pareto {' '.join(str(model) for model in models)} --episodes {episodes} --seed {seed}"), "",
              f"{episodes} episodes of 20 s from seed {seed}, means over "
-             f"episodes; the thesis controller at omega = {PARETO_OMEGAS[0]:g} to {PARETO_OMEGAS[-1]:g} rad/s in steps "
-             f"of {PARETO_OMEGAS[1] - PARETO_OMEGAS[0]:g}. Its front: the {len(front)} of these {len(sweep)} points "
+             "episodes; the thesis controller at omega = "
+             + " and ".join(f"{start:g} to {stop:g} rad/s in steps of {step:g}" for start, stop, step in PARETO_STEPS)
+             + f". Its front: the {len(front)} of these {len(sweep)} points "
              "that no other one dominates (as fast at no more cost), marked 'front'. A model dominates the front "
              "where it is faster than the front at its own cost of transport (linear between the front's points, "
              "and its top speed beyond the costliest one), which is the same as cheaper than the front at its own "
@@ -631,9 +635,12 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
               label=f"thesis controller, omega = {PARETO_OMEGAS[0]:g} to {PARETO_OMEGAS[-1]:g} rad/s")
     axes.plot([p.cost_of_transport for p in front], [p.speed for p in front], "k.-",
               label="its front (labels: omega [rad/s])")
+    labelled_cost = -np.inf
     for point in front:
-        axes.annotate(point.name.rsplit(" ", 1)[-1], (point.cost_of_transport, point.speed), textcoords="offset points",
-                      xytext=(4, -10), fontsize=7)
+        if point.cost_of_transport - labelled_cost >= 0.02:  # labels closer than that overlap
+            axes.annotate(point.name.rsplit(" ", 1)[-1], (point.cost_of_transport, point.speed),
+                          textcoords="offset points", xytext=(4, -10), fontsize=7)
+            labelled_cost = point.cost_of_transport
     for index, point in enumerate(trained):
         path = Path(point.name)
         run = run_dir_of(path)

@@ -162,6 +162,34 @@ def test_the_pareto_front_keeps_the_points_no_other_one_dominates_by_rising_cost
     assert [p.name for p in study.pareto_front(sweep)] == ["b", "c", "d"]
 
 
+def test_pareto_study_marks_the_sweeps_front_and_judges_each_model_against_it(tmp_path, monkeypatch):
+    model = tmp_path / "v2_ppo_energy_rate_residual_gaussian_seed0" / "model.zip"
+    model.parent.mkdir()
+    model.write_bytes(b"")
+    (model.parent / "env.json").write_text(json.dumps({"env_id": "CiliaBotRate-v2",
+                                                       "env_kwargs": {"ctrl_cost_weight": 0.01}}))
+
+    def fake_metrics(env_id, env_kwargs, policy, episodes, seed, policy_kwargs=None):
+        # speed 0.8 omega; the cost of transport rises with omega but for a dip at 0.7 rad/s
+        omega = policy_kwargs["omega"] if policy == "thesis" else None
+        speed, cost = (0.5, 0.75) if omega is None else (0.8 * omega, 0.4 + 0.6 * omega - 0.2 * (omega == 0.7))
+        row = {name: 0.5 for name in METRICS} | {"forward_speed": speed, "cost_of_transport": cost,
+                                                 "ended_early": False, "mean_action": [0.0], "leg_turns": [0.0]}
+        return [row], summarize([row])
+
+    monkeypatch.setattr(study, "evaluate_policy_metrics", fake_metrics)
+    monkeypatch.setattr(study, "RESULTS", tmp_path / "results")
+    text = study.pareto_study([model], episodes=1, seed=100)
+    marked = [line.split(" | ")[0].rsplit(" ", 1)[-1] for line in text.splitlines() if line.endswith("| front |")]
+    # the dip at 0.7 (speed 0.56, CoT 0.62) dominates the omegas above its CoT (0.367) and below 0.7
+    assert "0.7" in marked and "0.69" not in marked and "0.37" not in marked and "0.36" in marked
+    assert len(marked) == len(study.PARETO_OMEGAS) - sum(0.367 < omega < 0.7 for omega in study.PARETO_OMEGAS)
+    # the model's 0.5 m/s at CoT 0.75: the front runs from the dip to 0.71 rad/s (0.568 m/s at CoT
+    # 0.826) there, and from 0.36 rad/s (0.288 m/s at 0.616) to the dip at its speed: it does not dominate
+    assert text.rstrip().endswith(f"| {model} | 0.5000 | 0.7500 | 0.5650 | 0.6191 | no |")
+    assert (tmp_path / "results" / "pareto_rate.png").stat().st_size > 0
+
+
 def test_pareto_study_refuses_a_model_of_other_dynamics(tmp_path):
     model = tmp_path / "model.zip"
     model.write_bytes(b"")
