@@ -586,14 +586,60 @@ def front_cost(sweep: list[ParetoPoint], speed: float) -> float | None:
     return float(np.interp(speed, [point.speed for point in front], [point.cost_of_transport for point in front]))
 
 
+def pareto_figure(sweep: list[ParetoPoint], front: list[ParetoPoint], trained: list[ParetoPoint],
+                  episodes: int) -> None:
+    """``agents/results/pareto_rate.png``: the thesis sweep, its front and the trained models,
+    with the gaits next to the thesis gait, where the sweep steps finest, magnified."""
+    from cilia_gym.plotting import subplots
+
+    figure, axes = subplots(1, 1, figsize=(10.5, 4.5))
+    fine_start, fine_stop, _ = PARETO_STEPS[-1]
+    fine = [point for point, omega in zip(sweep, PARETO_OMEGAS) if fine_start <= omega <= fine_stop]
+    inset = axes.inset_axes([0.55, 0.05, 0.38, 0.5])  # the lower right is free of points
+    costs, speeds = [p.cost_of_transport for p in fine], [p.speed for p in fine]
+    inset.set_xlim(min(costs) - 0.1 * np.ptp(costs), max(costs) + 0.1 * np.ptp(costs))
+    inset.set_ylim(min(speeds) - 0.3 * np.ptp(speeds), max(speeds) + 0.1 * np.ptp(speeds))
+    # labels closer than about a seventh of the axes' width overlap
+    for plot, label_spacing in ((axes, 0.06), (inset, 0.15 * np.ptp(inset.get_xlim()))):
+        main = plot is axes
+        plot.plot([p.cost_of_transport for p in sweep], [p.speed for p in sweep], ".", color="0.6", markersize=4,
+                  label=f"thesis controller, omega = {PARETO_OMEGAS[0]:g} to {PARETO_OMEGAS[-1]:g} rad/s" if main
+                  else None)
+        plot.plot([p.cost_of_transport for p in front], [p.speed for p in front], "k.-",
+                  label="its front (labels: omega [rad/s])" if main else None)
+        labelled_cost = -np.inf
+        for point in front:
+            inside = main or fine_start <= float(point.name.rsplit(" ", 1)[-1]) <= fine_stop
+            if inside and point.cost_of_transport - labelled_cost >= label_spacing:
+                plot.annotate(point.name.rsplit(" ", 1)[-1], (point.cost_of_transport, point.speed),
+                              textcoords="offset points", xytext=(4, -10), fontsize=7)
+                labelled_cost = point.cost_of_transport
+        for index, point in enumerate(trained):
+            path = Path(point.name)
+            run = run_dir_of(path)
+            label = run.name if run == path.parent else f"{run.name}, {path.stem}"
+            # the colour cycle repeats after 10 points: a new marker for each round of it
+            plot.plot(point.cost_of_transport, point.speed, "osD^v"[index // 10 % 5], color=f"C{index % 10}",
+                      label=label if main else None)
+    inset.tick_params(labelsize=7)
+    inset.set_title(f"omega = {fine_start:g} to {fine_stop:g} rad/s", fontsize=7)
+    axes.indicate_inset_zoom(inset, edgecolor="0.4")
+    axes.set_xlabel("cost of transport")
+    axes.set_ylabel("speed [m/s]")
+    axes.grid(alpha=0.3)
+    axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: the points fill the axes
+    axes.set_title(f"speed against cost of transport ({PARETO_ENV}, {episodes} episodes each)", fontsize=9)
+    figure.tight_layout()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    figure.savefig(RESULTS / "pareto_rate.png", dpi=110, bbox_inches="tight")
+
+
 def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
     """The thesis controller's (speed, cost of transport) front over ``PARETO_OMEGAS`` on
     ``PARETO_ENV`` against trained models (each on its own env, which must have the front's
     dynamics): ``agents/results/pareto_rate.md`` and ``pareto_rate.png``. A model dominates
     the front where it is faster than the front at its own cost of transport; the front is
     the sweep's points that no other one dominates (:func:`pareto_front`)."""
-    from cilia_gym.plotting import subplots
-
     for model in models:
         env_id, env_kwargs = resolve_env(str(model), None, None)
         if env_id != PARETO_ENV or set(env_kwargs) - {"ctrl_cost_weight"}:
@@ -630,31 +676,7 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
                      f"{'faster than every thesis gait' if reference_cost is None else f'{reference_cost:.4f}'} | "
                      f"{verdict} |")
         print(lines[-1], flush=True)
-    figure, axes = subplots(1, 1, figsize=(10.5, 4.5))
-    axes.plot([p.cost_of_transport for p in sweep], [p.speed for p in sweep], ".", color="0.6", markersize=4,
-              label=f"thesis controller, omega = {PARETO_OMEGAS[0]:g} to {PARETO_OMEGAS[-1]:g} rad/s")
-    axes.plot([p.cost_of_transport for p in front], [p.speed for p in front], "k.-",
-              label="its front (labels: omega [rad/s])")
-    labelled_cost = -np.inf
-    for point in front:
-        if point.cost_of_transport - labelled_cost >= 0.02:  # labels closer than that overlap
-            axes.annotate(point.name.rsplit(" ", 1)[-1], (point.cost_of_transport, point.speed),
-                          textcoords="offset points", xytext=(4, -10), fontsize=7)
-            labelled_cost = point.cost_of_transport
-    for index, point in enumerate(trained):
-        path = Path(point.name)
-        run = run_dir_of(path)
-        label = run.name if run == path.parent else f"{run.name}, {path.stem}"
-        # the colour cycle repeats after 10 points: a new marker for each round of it
-        axes.plot(point.cost_of_transport, point.speed, "osD^v"[index // 10 % 5], label=label)
-    axes.set_xlabel("cost of transport")
-    axes.set_ylabel("speed [m/s]")
-    axes.grid(alpha=0.3)
-    axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: the points fill the axes
-    axes.set_title(f"speed against cost of transport ({PARETO_ENV}, {episodes} episodes each)", fontsize=9)
-    figure.tight_layout()
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    figure.savefig(RESULTS / "pareto_rate.png", dpi=110, bbox_inches="tight")
+    pareto_figure(sweep, front, trained, episodes)
     text = "\n".join(lines) + "\n"
     (RESULTS / "pareto_rate.md").write_text(text)
     return text
