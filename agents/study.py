@@ -29,9 +29,9 @@ import re
 import shutil
 import textwrap
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from collections.abc import Iterator
 from typing import Any, NamedTuple
 
 import gymnasium as gym
@@ -593,8 +593,9 @@ def pareto_figure(sweep: list[ParetoPoint], front: list[ParetoPoint], trained: l
     from cilia_gym.plotting import subplots
 
     figure, axes = subplots(1, 1, figsize=(10.5, 4.5))
+    omega_of = dict(zip(sweep, PARETO_OMEGAS))
     fine_start, fine_stop, _ = PARETO_STEPS[-1]
-    fine = [point for point, omega in zip(sweep, PARETO_OMEGAS) if fine_start <= omega <= fine_stop]
+    fine = [point for point in sweep if fine_start <= omega_of[point] <= fine_stop]
     inset = axes.inset_axes([0.55, 0.05, 0.38, 0.5])  # the lower right is free of points
     costs, speeds = [p.cost_of_transport for p in fine], [p.speed for p in fine]
     inset.set_xlim(min(costs) - 0.1 * np.ptp(costs), max(costs) + 0.1 * np.ptp(costs))
@@ -609,9 +610,8 @@ def pareto_figure(sweep: list[ParetoPoint], front: list[ParetoPoint], trained: l
                   label="its front (labels: omega [rad/s])" if main else None)
         labelled_cost = -np.inf
         for point in front:
-            inside = main or fine_start <= float(point.name.rsplit(" ", 1)[-1]) <= fine_stop
-            if inside and point.cost_of_transport - labelled_cost >= label_spacing:
-                plot.annotate(point.name.rsplit(" ", 1)[-1], (point.cost_of_transport, point.speed),
+            if (main or point in fine) and point.cost_of_transport - labelled_cost >= label_spacing:
+                plot.annotate(f"{omega_of[point]:g}", (point.cost_of_transport, point.speed),
                               textcoords="offset points", xytext=(4, -10), fontsize=7)
                 labelled_cost = point.cost_of_transport
         for index, point in enumerate(trained):
