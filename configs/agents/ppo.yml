@@ -251,10 +251,24 @@ v2_ppo_energy_rate_residual_gaussian: &v2_energy_gaussian
 
 # the thesis controller's return under this reward is not smooth in omega (docs/agents.md): 0.52 rad/s
 # returns 72.4 where 0.5 returns 67.8, and the residual from 0.5 did not find it in 150k steps
-v2_ppo_energy_rate_residual_w052_gaussian:
+v2_ppo_energy_rate_residual_w052_gaussian: &v2_energy_w052
   <<: *v2_energy_gaussian
   description: as v2_ppo_energy_rate_residual_gaussian (reward = speed - 0.01 x actuation power, per-step Gaussian noise, small updates), PPO learning a residual on the thesis controller at omega = 0.52 rad/s, the best return of its omega sweep, instead of 0.5
   residual: {policy: thesis, policy_kwargs: {omega: 0.52}, scale: 1.0}
+
+# the best trial of the first Optuna search on the study above
+# (agents/results/optimize_v2_ppo_energy_rate_residual_w052_gaussian.md, trials 4 and 10): a
+# smaller learning rate on shorter rollouts, with looser KL stops (its gae_lambda, clip_range and
+# n_epochs are the base's)
+v2_ppo_energy_rate_residual_w052_tuned_gaussian:
+  <<: *v2_energy_w052
+  description: as v2_ppo_energy_rate_residual_w052_gaussian (reward = speed - 0.01 x actuation power, per-step Gaussian noise, a residual on the thesis controller at omega = 0.52 rad/s) with the best hyperparameters of its Optuna search
+  learning_rate: !!float 2.85e-5
+  n_steps: 64
+  batch_size: 512
+  gamma: 0.98
+  ent_coef: !!float 1e-4
+  target_kl: 0.1
 
 # which legs to actuate (the thesis' open question), PPO beside agents.study --placements' thesis
 # controller on the same legs: a residual on it, so each starts from that controller's gait.

@@ -19,6 +19,8 @@ AGENT_CONFIG = study.CONFIG
 
 #: the energy studies that start from another exploration noise than their family's
 LOG_STD_INIT = {"_lowstd": -4.0, "_small_updates": -4.0, "_gaussian": -2.4}
+#: (target_kl, learning_rate, ent_coef) of the studies that take an Optuna search's best trial
+TUNED = {"v2_ppo_energy_rate_residual_w052_tuned_gaussian": (0.1, 2.85e-5, 1e-4)}
 
 
 @pytest.mark.slow
@@ -53,6 +55,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_energy_rate_residual_small_updates": ("CiliaBotRate-v2", 9),
         "v2_ppo_energy_rate_residual_gaussian": ("CiliaBotRate-v2", 9),
         "v2_ppo_energy_rate_residual_w052_gaussian": ("CiliaBotRate-v2", 9),
+        "v2_ppo_energy_rate_residual_w052_tuned_gaussian": ("CiliaBotRate-v2", 9),
         # the placements of agents.study --placements, k = 1, 2, 3 legs
         **{f"v2_ppo_place{k}_{place}_rate_residual": ("CiliaBotRate-v2", k)
            for k, places in ((1, "rear centre front"), (2, "rear centre spread front"), (3, "rear centre spread front"))
@@ -63,7 +66,8 @@ def test_agent_configs_build_the_intended_ppo_models():
                **{name: (128, 256, 0.99) for name in expected if name.startswith(("v1_", "v2_"))},
                "v2_ppo_energy_rate_residual_small_updates": (512, 1024, 0.99),
                "v2_ppo_energy_rate_residual_gaussian": (512, 1024, 0.99),
-               "v2_ppo_energy_rate_residual_w052_gaussian": (512, 1024, 0.99)}
+               "v2_ppo_energy_rate_residual_w052_gaussian": (512, 1024, 0.99),
+               **{name: (64, 512, 0.98) for name in TUNED}}
     assert sorted(study.STUDIES) == sorted(expected)
     for name in expected:
         hp = train.load_hyperparams(AGENT_CONFIG, name)
@@ -79,7 +83,9 @@ def test_agent_configs_build_the_intended_ppo_models():
         small_updates = name.endswith(("_small_updates", "_gaussian"))
         assert model.use_sde == (("_sde" in name or residual) and not name.endswith("_gaussian")), name
         target_kl = 0.01 if small_updates else 0.05 if name.endswith("_kl") or residual else None
-        assert model.target_kl == target_kl and model.learning_rate == (1e-4 if small_updates else 3e-4), name
+        learning_rate = 1e-4 if small_updates else 3e-4
+        target_kl, learning_rate, ent_coef = TUNED.get(name, (target_kl, learning_rate, 0.0))
+        assert (model.target_kl, model.learning_rate, model.ent_coef) == (target_kl, learning_rate, ent_coef), name
         assert (hp.residual is not None) == residual, name
         log_std = next((value for suffix, value in LOG_STD_INIT.items() if name.endswith(suffix)),
                        -2.0 if model.use_sde else -1.0)
@@ -92,9 +98,10 @@ def test_agent_configs_build_the_intended_ppo_models():
         hp = train.load_hyperparams(AGENT_CONFIG, name)
         assert (definition.env_id, definition.env_kwargs, definition.question) == (hp.env_id, hp.env_kwargs,
                                                                                    hp.description), name
-    # the one residual whose base is not the thesis gait's omega
-    base = train.load_hyperparams(AGENT_CONFIG, "v2_ppo_energy_rate_residual_w052_gaussian").residual
-    assert (base.policy, base.policy_kwargs) == ("thesis", {"omega": 0.52})
+    # the residuals whose base is not the thesis gait's omega
+    for name in ("v2_ppo_energy_rate_residual_w052_gaussian", "v2_ppo_energy_rate_residual_w052_tuned_gaussian"):
+        base = train.load_hyperparams(AGENT_CONFIG, name).residual
+        assert (base.policy, base.policy_kwargs) == ("thesis", {"omega": 0.52}), name
     energy = train.load_hyperparams(AGENT_CONFIG, "ppo_energy_rate")
     assert 0.005 <= energy.env_kwargs["ctrl_cost_weight"] <= 0.01
 
