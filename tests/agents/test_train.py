@@ -18,7 +18,7 @@ AGENT_CONFIG = study.CONFIG
 
 
 #: the energy studies that start from another exploration noise than their family's
-LOG_STD_INIT = {"_lowstd": -4.0, "_small_updates": -4.0, "_gaussian": -2.4}
+LOG_STD_INIT = {"_lowstd": -4.0, "_small_updates": -4.0, "_lowstd_gaussian": -3.5, "_gaussian": -2.4}
 #: (target_kl, learning_rate, ent_coef) of the studies that take an Optuna search's best trial
 TUNED = {"v2_ppo_energy_rate_residual_w052_tuned_gaussian": (0.1, 2.85e-5, 1e-4)}
 
@@ -56,6 +56,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_energy_rate_residual_gaussian": ("CiliaBotRate-v2", 9),
         "v2_ppo_energy_rate_residual_w052_gaussian": ("CiliaBotRate-v2", 9),
         "v2_ppo_energy_rate_residual_w052_tuned_gaussian": ("CiliaBotRate-v2", 9),
+        "v2_ppo_energy_rate_residual_w052_lowstd_gaussian": ("CiliaBotRate-v2", 9),
         # the placements of agents.study --placements, k = 1, 2, 3 legs
         **{f"v2_ppo_place{k}_{place}_rate_residual": ("CiliaBotRate-v2", k)
            for k, places in ((1, "rear centre front"), (2, "rear centre spread front"), (3, "rear centre spread front"))
@@ -67,6 +68,7 @@ def test_agent_configs_build_the_intended_ppo_models():
                "v2_ppo_energy_rate_residual_small_updates": (512, 1024, 0.99),
                "v2_ppo_energy_rate_residual_gaussian": (512, 1024, 0.99),
                "v2_ppo_energy_rate_residual_w052_gaussian": (512, 1024, 0.99),
+               "v2_ppo_energy_rate_residual_w052_lowstd_gaussian": (512, 1024, 0.99),
                **{name: (64, 512, 0.98) for name in TUNED}}
     assert sorted(study.STUDIES) == sorted(expected)
     for name in expected:
@@ -99,7 +101,8 @@ def test_agent_configs_build_the_intended_ppo_models():
         assert (definition.env_id, definition.env_kwargs, definition.question) == (hp.env_id, hp.env_kwargs,
                                                                                    hp.description), name
     # the residuals whose base is not the thesis gait's omega
-    for name in ("v2_ppo_energy_rate_residual_w052_gaussian", "v2_ppo_energy_rate_residual_w052_tuned_gaussian"):
+    for name in ("v2_ppo_energy_rate_residual_w052_gaussian", "v2_ppo_energy_rate_residual_w052_tuned_gaussian",
+                 "v2_ppo_energy_rate_residual_w052_lowstd_gaussian"):
         base = train.load_hyperparams(AGENT_CONFIG, name).residual
         assert (base.policy, base.policy_kwargs) == ("thesis", {"omega": 0.52}), name
     energy = train.load_hyperparams(AGENT_CONFIG, "ppo_energy_rate")
