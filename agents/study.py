@@ -871,8 +871,10 @@ def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
     :func:`run_dir_of`, all on one env) on the same held-out episodes: a row per seed, their
     mean ± std over seeds, the Student-t interval of the mean speed over seeds
     (``SEED_INTERVAL``), and the study's named policies on its env:
-    ``agents/results/<study>_seeds.md``. ValueError for models of several studies or envs,
-    or fewer than two."""
+    ``agents/results/<study>_seeds.md``, or ``<study>_best_seeds.md`` when every model is a
+    run's ``best/best_model.zip`` (the model of its best training-time evaluation), so that
+    the two selections keep their own tables. ValueError for models of several studies or
+    envs, or fewer than two."""
     studies = {study_of(run_dir_of(model)) for model in models}
     if len(studies) != 1 or not studies <= set(STUDIES):
         raise ValueError(f"expected models in <study>_seed<S> directories of one study of {CONFIG}, "
@@ -884,8 +886,11 @@ def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
     if len(envs) > 1:
         raise ValueError(f"the models of {study} were trained on different envs: {sorted(envs)}")
     env_id, env_kwargs = json.loads(envs.pop())
+    best = all(model.parent.name == "best" for model in models)
     header = "| policy | " + " | ".join(label for _, label, _ in SEED_COLUMNS) + " | ended early |"
-    lines = [f"# {study}: the seeds on held-out episodes", "", f"{STUDIES[study].question}.", "",
+    which = ("the best model of each seed's training-time evaluations (EvalCallback, on other seeds than these)"
+             if best else "the seeds")
+    lines = [f"# {study}: {which} on held-out episodes", "", f"{STUDIES[study].question}.", "",
              f"`{env_id}` with {env_kwargs or 'default kwargs'}, {episodes} episodes of 20 s from seed {seed} "
              "(mean ± std over episodes).", "",
              provenance(f"--seeds {' '.join(str(model) for model in models)} --episodes {episodes} --seed {seed}"),
@@ -903,7 +908,7 @@ def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
     lines += ["", f"{SEED_INTERVAL:.0%} interval of the mean speed over the {len(models)} seeds (Student t, "
               f"{len(models) - 1} degrees of freedom, sample std): [{low:.4f}, {high:.4f}] m/s; "
               + ("it excludes 0." if low > 0 or high < 0 else "it contains 0.")]
-    return write_table(f"{study}_seeds.md", lines)
+    return write_table(f"{study}{'_best' if best else ''}_seeds.md", lines)
 
 
 def curve_study(run_dirs: list[Path], episodes: int, seed: int) -> str:

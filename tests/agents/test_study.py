@@ -241,6 +241,17 @@ def test_seeds_study_tabulates_each_seed_and_the_interval_of_their_mean(tmp_path
     assert [line.split(" | ")[0] for line in text.splitlines()[-5:-2]] == [
         "| thesis (on CiliaBotRate-v2)", "| zero", "| random"]
     assert (tmp_path / "results" / "v2_ppo_shear_sde_kl_seeds.md").read_text() == text
+    # the runs' best models keep a table of their own
+    best_models = []
+    for model in models:
+        (study.run_dir_of(model) / "best").mkdir()
+        best_models.append(study.run_dir_of(model) / "best" / "best_model.zip")
+        best_models[-1].write_text("0.03")
+    best_text = study.seeds_study(best_models, episodes=1, seed=100)
+    assert "| **PPO, mean ± std over 3 seeds** | 0.0300 ± 0.0000 |" in best_text
+    assert best_text.startswith("# v2_ppo_shear_sde_kl: the best model of each seed's training-time evaluations")
+    assert (tmp_path / "results" / "v2_ppo_shear_sde_kl_best_seeds.md").read_text() == best_text
+    assert (tmp_path / "results" / "v2_ppo_shear_sde_kl_seeds.md").read_text() == text
 
 
 def test_seeds_study_refuses_one_seed_or_models_of_two_studies(tmp_path):
