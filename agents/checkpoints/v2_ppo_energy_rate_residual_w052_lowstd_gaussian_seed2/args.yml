@@ -1,0 +1,10 @@
+config: configs/agents/ppo.yml
+study: v2_ppo_energy_rate_residual_w052_lowstd_gaussian
+seed: 2
+timesteps: 150000
+out: runs/agents/v2_ppo_energy_rate_residual_w052_lowstd_gaussian_seed2
+resume: null
+n_envs: 16
+eval_freq: 25000
+eval_episodes: 3
+checkpoint_freq: 25000
