@@ -659,10 +659,13 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
              "that no other one dominates (as fast at no more cost), marked 'front'. A model dominates the front "
              "where it is faster than the front at its own cost of transport (linear between the front's points, "
              "and its top speed beyond the costliest one), which is the same as cheaper than the front at its own "
-             "speed.", "",
-             "| policy | speed [m/s] | CoT | front's speed at this CoT | front's CoT at this speed | dominates |",
-             "|---|---|---|---|---|---|"]
-    lines += [f"| {point.name} | {point.speed:.4f} | {point.cost_of_transport:.4f} | | | "
+             "speed. The margins: how much faster than the front the model is at its own cost of transport, and "
+             "how much cheaper at its own speed (the same sign; where the front is steep the first is much the "
+             "larger, so the second is then the one to quote).", "",
+             "| policy | speed [m/s] | CoT | front's speed at this CoT | front's CoT at this speed | faster [%] | "
+             "cheaper [%] | dominates |",
+             "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {point.name} | {point.speed:.4f} | {point.cost_of_transport:.4f} | | | | | "
               f"{'front' if point in front else ''} |" for point in sweep]
     trained = []
     for model in models:
@@ -671,10 +674,12 @@ def pareto_study(models: list[Path], episodes: int, seed: int) -> str:
         trained.append(point)
         reference, reference_cost = front_speed(front, point.cost_of_transport), front_cost(front, point.speed)
         verdict = "cheaper than every thesis gait" if reference is None else ("yes" if point.speed > reference else "no")
+        faster = "" if reference is None else f"{100 * (point.speed / reference - 1):.1f}"
+        cheaper = "" if reference_cost is None else f"{100 * (reference_cost / point.cost_of_transport - 1):.1f}"
         lines.append(f"| {point.name} | {point.speed:.4f} | {point.cost_of_transport:.4f} | "
                      f"{'' if reference is None else f'{reference:.4f}'} | "
                      f"{'faster than every thesis gait' if reference_cost is None else f'{reference_cost:.4f}'} | "
-                     f"{verdict} |")
+                     f"{faster} | {cheaper} | {verdict} |")
         print(lines[-1], flush=True)
     pareto_figure(sweep, front, trained, episodes)
     text = "\n".join(lines) + "\n"

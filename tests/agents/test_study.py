@@ -185,8 +185,9 @@ def test_pareto_study_marks_the_sweeps_front_and_judges_each_model_against_it(tm
     assert "0.7" in marked and "0.69" not in marked and "0.37" not in marked and "0.36" in marked
     assert len(marked) == len(study.PARETO_OMEGAS) - sum(0.367 < omega < 0.7 for omega in study.PARETO_OMEGAS)
     # the model's 0.5 m/s at CoT 0.75: the front runs from the dip to 0.71 rad/s (0.568 m/s at CoT
-    # 0.826) there, and from 0.36 rad/s (0.288 m/s at 0.616) to the dip at its speed: it does not dominate
-    assert text.rstrip().endswith(f"| {model} | 0.5000 | 0.7500 | 0.5650 | 0.6191 | no |")
+    # 0.826) there, and from 0.36 rad/s (0.288 m/s at 0.616) to the dip at its speed: it does not dominate,
+    # 11.5 % slower than the front at its cost and 17.5 % costlier at its speed
+    assert text.rstrip().endswith(f"| {model} | 0.5000 | 0.7500 | 0.5650 | 0.6191 | -11.5 | -17.5 | no |")
     assert (tmp_path / "results" / "pareto_rate.png").stat().st_size > 0
 
 
