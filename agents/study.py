@@ -592,14 +592,17 @@ def pareto_figure(sweep: list[ParetoPoint], front: list[ParetoPoint], trained: l
     with the gaits next to the thesis gait, where the sweep steps finest, magnified."""
     from cilia_gym.plotting import subplots
 
-    figure, axes = subplots(1, 1, figsize=(10.5, 4.5))
+    figure, axes = subplots(1, 1, figsize=(10.5, 4.5 + 0.12 * max(len(trained) - 20, 0)))  # room for the legend
     omega_of = dict(zip(sweep, PARETO_OMEGAS))
     fine_start, fine_stop, _ = PARETO_STEPS[-1]
     fine = [point for point in sweep if fine_start <= omega_of[point] <= fine_stop]
     inset = axes.inset_axes([0.55, 0.05, 0.38, 0.5])  # the lower right is free of points
-    costs, speeds = [p.cost_of_transport for p in fine], [p.speed for p in fine]
-    inset.set_xlim(min(costs) - 0.1 * np.ptp(costs), max(costs) + 0.1 * np.ptp(costs))
-    inset.set_ylim(min(speeds) - 0.3 * np.ptp(speeds), max(speeds) + 0.1 * np.ptp(speeds))
+    # the inset shows the fine sweep and every trained gait within 0.03 of its costs
+    low, high = min(p.cost_of_transport for p in fine), max(p.cost_of_transport for p in fine)
+    shown = fine + [p for p in trained if low - 0.03 <= p.cost_of_transport <= high + 0.03]
+    costs, speeds = [p.cost_of_transport for p in shown], [p.speed for p in shown]
+    inset.set_xlim(min(costs) - 0.05 * np.ptp(costs), max(costs) + 0.05 * np.ptp(costs))
+    inset.set_ylim(min(speeds) - 0.1 * np.ptp(speeds), max(speeds) + 0.05 * np.ptp(speeds))
     # labels closer than about a seventh of the axes' width overlap
     for plot, label_spacing in ((axes, 0.06), (inset, 0.15 * np.ptp(inset.get_xlim()))):
         main = plot is axes
