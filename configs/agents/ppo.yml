@@ -256,8 +256,8 @@ v2_ppo_energy_rate_residual_w052_gaussian: &v2_energy_w052
   description: as v2_ppo_energy_rate_residual_gaussian (reward = speed - 0.01 x actuation power, per-step Gaussian noise, small updates), PPO learning a residual on the thesis controller at omega = 0.52 rad/s, the best return of its omega sweep, instead of 0.5
   residual: {policy: thesis, policy_kwargs: {omega: 0.52}, scale: 1.0}
 
-# per-step noise of std 0.09 costs the exploring episodes more than half the gait's return, so
-# PPO improves a noise-smoothed return whose best gait is not the best deterministic one
+# per-step noise of std 0.09 costs the exploring episodes much of the gait's return, so PPO
+# improves a noise-smoothed return whose best gait need not be the best deterministic one
 # (docs/agents.md); a third of that std (log_std_init -3.5: 0.030)
 v2_ppo_energy_rate_residual_w052_lowstd_gaussian:
   <<: *v2_energy_w052
