@@ -22,11 +22,11 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from cilia_gym.policies import ThesisPolicy
+from cilia_gym.policies import ConstantPolicy, ThesisPolicy
 
 #: Reference policies a residual can be learned on: they act on the observation alone (an
 #: open-loop wave needs each env's clock, which a batch of robots does not share).
-BASE_POLICIES = {"thesis": ThesisPolicy}
+BASE_POLICIES = {"thesis": ThesisPolicy, "constant": ConstantPolicy}
 
 
 class Residual(NamedTuple):

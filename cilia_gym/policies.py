@@ -119,6 +119,21 @@ class ZeroPolicy(_Policy):
         return np.zeros(self.action_space.shape)
 
 
+class ConstantPolicy(_Policy):
+    """The same normalised action on every dimension at every step (in moment mode -1 is
+    the constant -max_moment, the open-loop bar of ``benchmarks.studies.moment_baseline``).
+    Needs no clock, so one instance serves a batch of robots."""
+
+    def __init__(self, env, action: float = 0.0):
+        super().__init__(env)
+        if isinstance(action, bool) or not isinstance(action, (int, float)) or not -1.0 <= action <= 1.0:
+            raise ValueError(f"ConstantPolicy: action: expected a number in [-1, 1], got {action!r}")
+        self.action = float(action)
+
+    def _act(self, observation):
+        return np.full(self.action_space.shape, self.action)
+
+
 class RandomPolicy(_Policy):
     def __init__(self, env, seed: int | None = None):
         super().__init__(env)

@@ -6,7 +6,7 @@ import pytest
 
 import cilia_gym  # noqa: F401  (registers the environments)
 from cilia_gym.policies import (
-    MetachronalMomentPolicy, MetachronalShearPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy,
+    ConstantPolicy, MetachronalMomentPolicy, MetachronalShearPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy,
 )
 
 
@@ -52,13 +52,22 @@ def test_metachronal_shear_is_a_travelling_wave_uniform_along_each_leg():
 def test_reference_policies_have_the_sb3_interface():
     env = gym.make("CiliaBot-v0")
     obs, _ = env.reset(seed=0)
-    for policy in (ThesisPolicy(env), ZeroPolicy(env), RandomPolicy(env, seed=0)):
+    for policy in (ThesisPolicy(env), ZeroPolicy(env), RandomPolicy(env, seed=0), ConstantPolicy(env, -1.0)):
         action, state = policy.predict(obs)
         assert env.action_space.contains(action) and state is None
         batch, _ = policy.predict(np.stack([obs, obs]))
         assert batch.shape == (2, 9)
     with pytest.raises(ValueError):
         ThesisPolicy(gym.make("CiliaBotShear-v0"))
+
+
+def test_the_constant_policy_holds_one_action_in_the_action_range():
+    env = gym.make("CiliaBotReduced-v2", actuated_legs=3)
+    obs, _ = env.reset(seed=0)
+    assert np.array_equal(ConstantPolicy(env, -1.0).predict(obs)[0], np.full(3, -1.0, dtype=np.float32))
+    for bad in (1.5, float("nan"), True, "1"):
+        with pytest.raises(ValueError, match="action: expected a number in \\[-1, 1\\]"):
+            ConstantPolicy(env, bad)
 
 
 @pytest.mark.slow

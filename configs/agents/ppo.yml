@@ -205,6 +205,14 @@ v2_ppo_full_rate_residual:
   env: CiliaBotRate-v2
   description: as v2_ppo_full_rate_sde_kl (all 9 legs, target rates), PPO learning a residual on the thesis controller
 
+# the moment target's bar is a constant -40 N m on every leg (docs/agents.md): the residual starts
+# there; at scale 2 the sum clip(-1 + 2 a, -1, 1) still reaches every action
+v2_ppo_full_moment_residual_bar:
+  <<: *v2_residual
+  env: CiliaBot-v2
+  description: all 9 legs by base moments (+-40 N m), PPO learning a residual on the open-loop bar, a constant -40 N m on every leg
+  residual: {policy: constant, policy_kwargs: {action: -1.0}, scale: 2.0}
+
 v2_ppo_energy_rate_residual:
   <<: *v2_residual
   env: CiliaBotRate-v2

@@ -17,7 +17,7 @@ THESIS = {"policy": "thesis", "policy_kwargs": {"omega": 0.5}, "scale": 1.0}
 @pytest.mark.parametrize("value, message", [
     ("thesis", "expected a mapping"),
     ({**THESIS, "gain": 2.0}, "unknown keys gain"),
-    ({**THESIS, "policy": "metachronal_moment"}, "policy: expected one of thesis"),
+    ({**THESIS, "policy": "metachronal_moment"}, "policy: expected one of thesis, constant"),
     ({**THESIS, "policy_kwargs": [0.5]}, "policy_kwargs: expected a mapping"),
     ({**THESIS, "scale": 0.0}, "scale: expected a finite number > 0"),
     ({**THESIS, "scale": float("nan")}, "scale: expected a finite number > 0"),
@@ -62,6 +62,23 @@ def test_the_wrapped_vector_env_sends_the_thesis_action_plus_the_learned_one():
         raw_observation, raw_rewards, raw_dones, _ = raw.step(np.array([[-0.5, -0.5, -0.5], [-1.0, -0.3, 0.5]], dtype=np.float32))
         assert np.array_equal(observation, raw_observation)
         assert np.array_equal(rewards, raw_rewards) and np.array_equal(dones, raw_dones)
+    wrapped.close()
+    raw.close()
+
+
+def test_a_residual_on_the_constant_bar_spans_the_action_range_at_scale_2():
+    kwargs = {"episode_seconds": 0.5}
+    bar = residual.Residual("constant", {"action": -1.0}, 2.0)
+    wrapped = residual.ResidualVecEnv(CiliaBotVecEnv("CiliaBot-v2", 2, **kwargs), bar, gym.make("CiliaBot-v2", **kwargs))
+    raw = CiliaBotVecEnv("CiliaBot-v2", 2, **kwargs)
+    wrapped.seed(5)
+    raw.seed(5)
+    wrapped.reset(), raw.reset()
+    learned = np.array([np.zeros(9), np.linspace(-1.0, 1.0, 9)])
+    for _ in range(2):
+        observation, rewards, _, _ = wrapped.step(learned)
+        raw_observation, raw_rewards, _, _ = raw.step(np.clip(-1.0 + 2.0 * learned, -1.0, 1.0).astype(np.float32))
+        assert np.array_equal(observation, raw_observation) and np.array_equal(rewards, raw_rewards)
     wrapped.close()
     raw.close()
 

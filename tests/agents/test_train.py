@@ -50,6 +50,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_reduced3_torsion50_rate_sde_kl": ("CiliaBotRate-v2", 3),
         "v2_ppo_reduced3_torsion50_rate_residual": ("CiliaBotRate-v2", 3),
         "v2_ppo_full_rate_residual": ("CiliaBotRate-v2", 9), "v2_ppo_energy_rate_residual": ("CiliaBotRate-v2", 9),
+        "v2_ppo_full_moment_residual_bar": ("CiliaBot-v2", 9),
         "v2_ppo_energy_rate_residual_lowstd": ("CiliaBotRate-v2", 9),
         "v2_ppo_reduced5_rate_residual": ("CiliaBotRate-v2", 5),
         "v2_ppo_energy_rate_residual_small_updates": ("CiliaBotRate-v2", 9),
@@ -100,6 +101,8 @@ def test_agent_configs_build_the_intended_ppo_models():
         hp = train.load_hyperparams(AGENT_CONFIG, name)
         assert (definition.env_id, definition.env_kwargs, definition.question) == (hp.env_id, hp.env_kwargs,
                                                                                    hp.description), name
+    bar = train.load_hyperparams(AGENT_CONFIG, "v2_ppo_full_moment_residual_bar").residual
+    assert bar == ("constant", {"action": -1.0}, 2.0)
     # the residuals whose base is not the thesis gait's omega
     for name in ("v2_ppo_energy_rate_residual_w052_gaussian", "v2_ppo_energy_rate_residual_w052_tuned_gaussian",
                  "v2_ppo_energy_rate_residual_w052_lowstd_gaussian"):
