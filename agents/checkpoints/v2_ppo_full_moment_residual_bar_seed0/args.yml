@@ -1,0 +1,10 @@
+config: configs/agents/ppo.yml
+study: v2_ppo_full_moment_residual_bar
+seed: 0
+timesteps: null
+out: runs/agents/v2_ppo_full_moment_residual_bar_seed0
+resume: null
+n_envs: 16
+eval_freq: 25000
+eval_episodes: 3
+checkpoint_freq: 25000
