@@ -114,11 +114,6 @@ class MetachronalShearPolicy(_TravellingWave):
         return self.wave(self.env.max_shear, self.node_phases).ravel()
 
 
-class ZeroPolicy(_Policy):
-    def _act(self, observation):
-        return np.zeros(self.action_space.shape)
-
-
 class ConstantPolicy(_Policy):
     """The same normalised action on every dimension at every step (in moment mode -1 is
     the constant -max_moment, the open-loop bar of ``benchmarks.studies.moment_baseline``).
@@ -132,6 +127,11 @@ class ConstantPolicy(_Policy):
 
     def _act(self, observation):
         return np.full(self.action_space.shape, self.action)
+
+
+class ZeroPolicy(ConstantPolicy):
+    def __init__(self, env):
+        super().__init__(env, 0.0)
 
 
 class RandomPolicy(_Policy):
