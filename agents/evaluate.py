@@ -29,14 +29,15 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from cilia_gym.policies import MetachronalMomentPolicy, MetachronalShearPolicy, RandomPolicy, ThesisPolicy, ZeroPolicy
+from cilia_gym.policies import (ConstantPolicy, MetachronalMomentPolicy, MetachronalShearPolicy, RandomPolicy,
+                                ThesisPolicy, ZeroPolicy)
 
 from .metrics import episode_metrics, leg_turns, robot_weight
 from .residual import ResidualPolicy
 from .rllib_train import RLlibCheckpointPolicy, is_rllib_checkpoint
 from .train import make_env, read_env_spec, read_residual, vecnormalize_path
 
-NAMED_POLICIES = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": RandomPolicy,
+NAMED_POLICIES = {"thesis": ThesisPolicy, "zero": ZeroPolicy, "random": RandomPolicy, "constant": ConstantPolicy,
                   "metachronal_moment": MetachronalMomentPolicy, "metachronal_shear": MetachronalShearPolicy}
 METRICS = ("forward_speed", "distance", "actuation_work", "cost_of_transport", "mean_lag_deg",
            "lag_spread_deg", "metachronal_order", "wave_order", "turning_fraction", "episode_seconds",

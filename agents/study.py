@@ -275,15 +275,23 @@ def metric_cells(summary: dict[str, Any]) -> str:
     return " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS)
 
 
+#: the fastest hand-designed moment controller of ``benchmarks.studies.moment_baseline``:
+#: the constant moment -max_moment on every driven leg
+BAR = {"action": -1.0}
+
+
 def named_policy_summaries(definition: Study, env_id: str, env_kwargs: dict[str, Any], episodes: int,
                            seed: int) -> Iterator[tuple[str, dict[str, Any]]]:
     """(label, evaluation summary) of each named policy of ``definition`` on ``env_id`` with
-    ``env_kwargs``, and of the thesis controller also on the study's other thesis envs,
-    labelled "thesis (on <env>)"."""
+    ``env_kwargs``, of the thesis controller also on the study's other thesis envs,
+    labelled "thesis (on <env>)", and in moment mode of the open-loop bar (``BAR``)."""
     for policy in definition.named:
         for on_env in definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),):
             summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)[1]
             yield (policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})"), summary
+    if {**gym.spec(env_id).kwargs, **env_kwargs}["action_mode"] == "moment":
+        summary = evaluate_policy_metrics(env_id, env_kwargs, "constant", episodes, seed, policy_kwargs=BAR)[1]
+        yield "constant -1 = -max_moment on every driven leg (the open-loop bar)", summary
 
 
 def run_study(study: str, episodes: int, seed: int) -> str:

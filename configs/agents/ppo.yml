@@ -176,6 +176,12 @@ v2_ppo_reduced3_moment_sde_kl:
   env: CiliaBotReduced-v2
   description: as v2_ppo_reduced3_moment_sde (legs 1, 5, 9, base moments, gSDE held for 2 s), with each update's epochs stopped once its approximate KL passes 0.075
 
+v2_ppo_reduced5_moment_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBot-v2
+  description: legs 1, 3, 5, 7, 9 by base moments (+-40 N m), the other four passive on the basal springs; gSDE held for 2 s, each update's epochs stopped once its approximate KL passes 0.075
+  env_kwargs: {actuated_legs: 5}
+
 v2_ppo_energy_rate_sde_kl:
   <<: *v2_sde_kl
   env: CiliaBotRate-v2

@@ -58,6 +58,10 @@ def test_named_policy_kwargs_reach_the_policy_and_bad_ones_are_named():
     np.testing.assert_allclose(fast["leg_turns"], [-1.0 * 0.5 / (2 * np.pi)] * 9, rtol=0.07)
     with pytest.raises(ValueError, match="policy_kwargs.*'zero'"):
         evaluate.evaluate_policy_metrics("CiliaBotRate-v0", kwargs, "zero", 1, 0, policy_kwargs={"omega": 1.0})
+    # the constant policy (the open-loop bar at -1) drives the actuated legs only
+    _, constant = evaluate.evaluate_policy_metrics("CiliaBot-v2", {**kwargs, "actuated_legs": 3}, "constant", 1, 0,
+                                                   policy_kwargs={"action": -0.5})
+    np.testing.assert_allclose(constant["mean_action"], [-0.5] * 3)
 
 
 @pytest.mark.parametrize("argv, message", [

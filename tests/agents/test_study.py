@@ -255,6 +255,24 @@ def test_seeds_study_tabulates_each_seed_and_the_interval_of_their_mean(tmp_path
     assert (tmp_path / "results" / "v2_ppo_shear_sde_kl_seeds.md").read_text() == text
 
 
+def test_moment_studies_add_the_open_loop_bar_to_the_named_policies(monkeypatch):
+    calls = []
+
+    def fake_metrics(env_id, env_kwargs, policy, episodes, seed, policy_kwargs=None):
+        calls.append((env_id, env_kwargs, policy, policy_kwargs))
+        return [], {}
+
+    monkeypatch.setattr(study, "evaluate_policy_metrics", fake_metrics)
+    moment = study.STUDIES["v2_ppo_reduced5_moment_sde_kl"]
+    labels = [label for label, _ in study.named_policy_summaries(moment, moment.env_id, moment.env_kwargs, 1, 0)]
+    assert labels[-1].endswith("(the open-loop bar)") and len(labels) == 5  # thesis twice, zero, random, bar
+    assert calls[-1] == ("CiliaBot-v2", {"actuated_legs": 5}, "constant", {"action": -1.0})
+    calls.clear()
+    rate = study.STUDIES["v2_ppo_reduced5_rate_sde_kl"]
+    list(study.named_policy_summaries(rate, rate.env_id, rate.env_kwargs, 1, 0))
+    assert [call[2] for call in calls] == ["thesis", "zero", "random"]
+
+
 def test_seeds_study_refuses_one_seed_or_models_of_two_studies(tmp_path):
     one = tmp_path / "v2_ppo_shear_sde_kl_seed0" / "model.zip"
     other = tmp_path / "v2_ppo_full_rate_sde_kl_seed0" / "model.zip"

@@ -45,7 +45,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_full_rate_sde_kl": ("CiliaBotRate-v2", 9), "v2_ppo_full_moment_sde_kl": ("CiliaBot-v2", 9),
         "v2_ppo_reduced3_rate_sde_kl": ("CiliaBotRate-v2", 3), "v2_ppo_reduced5_rate_sde_kl": ("CiliaBotRate-v2", 5),
         "v2_ppo_energy_rate_sde_kl": ("CiliaBotRate-v2", 9), "v2_ppo_shear_sde_kl": ("CiliaBotShear-v2", 27),
-        "v2_ppo_reduced3_moment_sde_kl": ("CiliaBotReduced-v2", 3),
+        "v2_ppo_reduced3_moment_sde_kl": ("CiliaBotReduced-v2", 3), "v2_ppo_reduced5_moment_sde_kl": ("CiliaBot-v2", 5),
         "v2_ppo_reduced3_torsion_rate_sde_kl": ("CiliaBotRate-v2", 3),
         "v2_ppo_reduced3_torsion50_rate_sde_kl": ("CiliaBotRate-v2", 3),
         "v2_ppo_reduced3_torsion50_rate_residual": ("CiliaBotRate-v2", 3),
