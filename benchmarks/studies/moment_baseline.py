@@ -1,11 +1,12 @@
 """Hand-designed base-moment controllers on CiliaBot-v2: the baseline of the moment studies.
 
     python -m benchmarks.studies.moment_baseline [--seconds 20] [--biases -5 -10 -20 -40]
-        [--amplitudes 0 10 20] [--lags 90 -90] [--seed 0] [--check-seeds 3]
+        [--amplitudes 0 10 20] [--lags 90 -90] [--seed 0] [--grid-episodes 1] [--check-seeds 3]
 
 A grid over the open-loop travelling wave of moments
 (:class:`cilia_gym.policies.MetachronalMomentPolicy`: bias, amplitude, neighbour lag; the
-thesis gait's period) on one episode of seed ``--seed``, then the best setting, the sampled
+thesis gait's period) on ``--grid-episodes`` episodes from seed ``--seed``, then the best
+setting (the fastest of those none of whose episodes ended early), the sampled
 thesis P-law (``ThesisPolicy`` in moment mode, its default gain) and zero moments on
 ``--check-seeds`` held-out episodes (seeds 100, 101, ...), with ``agents.evaluate``'s
 metrics. Writes ``benchmarks/results/moment_baseline.md``.
@@ -46,13 +47,14 @@ def held_out_rows(env_id: str, episodes: int, policies) -> list[str]:
     return lines
 
 
-def grid_rows(env_id: str, env_kwargs: dict, policy: str, settings: list[dict], seed: int) -> tuple[list[str], dict]:
-    """One episode of seed ``seed`` per policy-kwargs dict of ``settings``: the table rows
-    (the setting's values, then :data:`COLUMNS`) and the fastest setting whose episode did
-    not end early."""
+def grid_rows(env_id: str, env_kwargs: dict, policy: str, settings: list[dict], seed: int,
+              episodes: int = 1) -> tuple[list[str], dict]:
+    """``episodes`` episodes from seed ``seed`` per policy-kwargs dict of ``settings``: the
+    table rows (the setting's values, then :data:`COLUMNS`) and the fastest setting none of
+    whose episodes ended early."""
     rows, best_speed, best = [], -float("inf"), settings[0]
     for kwargs in settings:
-        _, summary = evaluate_policy_metrics(env_id, env_kwargs, policy, 1, seed, policy_kwargs=kwargs)
+        _, summary = evaluate_policy_metrics(env_id, env_kwargs, policy, episodes, seed, policy_kwargs=kwargs)
         rows.append("| " + " | ".join(f"{value:g}" for value in kwargs.values()) + f" | {cells(summary)} |")
         print(rows[-1], flush=True)
         if summary["fraction_ended_early"] == 0.0 and summary["forward_speed"]["mean"] > best_speed:
@@ -67,19 +69,20 @@ def main() -> None:
     parser.add_argument("--amplitudes", type=float, nargs="+", default=[0.0, 10.0, 20.0])
     parser.add_argument("--lags", type=float, nargs="+", default=[90.0, -90.0])
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--grid-episodes", type=int, default=1)
     parser.add_argument("--check-seeds", type=int, default=3)
     args = parser.parse_args()
     info = announce_machine()
     env_kwargs = {"episode_seconds": args.seconds}
     label = " | ".join(name for _, name, _ in COLUMNS)
     lines = [f"`{ENV_ID}` (max_moment 40 N m), episodes of {args.seconds:g} s; mean ± std over episodes.", "",
-             f"## Grid, one episode (seed {args.seed})", "",
+             f"## Grid, {args.grid_episodes} episode(s) from seed {args.seed}", "",
              f"| bias [N m] | amplitude [N m] | lag [deg] | {label} |", "|---|---|---|" + "---|" * len(COLUMNS)]
     # without a wave (amplitude 0) the lag does nothing
     settings = [{"bias": bias, "amplitude": amplitude, "lag_deg": lag}
                 for bias, amplitude, lag in itertools.product(args.biases, args.amplitudes, args.lags)
                 if amplitude != 0.0 or lag == args.lags[0]]
-    rows, best = grid_rows(ENV_ID, env_kwargs, "metachronal_moment", settings, args.seed)
+    rows, best = grid_rows(ENV_ID, env_kwargs, "metachronal_moment", settings, args.seed, args.grid_episodes)
     lines += rows
     lines += held_out_rows(ENV_ID, args.check_seeds,
                            [("metachronal_moment " + str(best), "metachronal_moment", best, env_kwargs),
