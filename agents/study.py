@@ -860,7 +860,8 @@ def run_dir_of(model: Path) -> Path:
 
 
 # speeds to 0.1 mm/s: the shear gaits walk ~0.015 m/s
-SEED_COLUMNS = (("forward_speed", "speed [m/s]", ".4f"),) + PLACEMENT_COLUMNS[1:]
+# the distance too: an episode that ends early (e.g. the body crushed) walks fast but not far
+SEED_COLUMNS = (("forward_speed", "speed [m/s]", ".4f"), ("distance", "distance [m]", ".2f")) + PLACEMENT_COLUMNS[1:]
 SEED_INTERVAL = 0.95
 
 
@@ -911,14 +912,15 @@ def seeds_study(models: list[Path], episodes: int, seed: int) -> str:
              "(mean ± std over episodes).", "",
              provenance(f"--seeds {' '.join(str(model) for model in models)} --episodes {episodes} --seed {seed}"),
              "", header, "|" + "---|" * (len(SEED_COLUMNS) + 2)]
-    speeds = []
+    speeds, distances = [], []
     for model in models:
         summary = evaluate_policy_metrics(None, None, str(model), episodes, seed)[1]
         speeds.append(summary["forward_speed"]["mean"])
+        distances.append(summary["distance"]["mean"])
         lines.append(f"| {model} | {_seed_cells(summary)} |")
     low, high = mean_interval(speeds)
-    lines.append(f"| **PPO, mean ± std over {len(models)} seeds** | {np.mean(speeds):.4f} ± {np.std(speeds):.4f} |"
-                 + " |" * len(SEED_COLUMNS))
+    lines.append(f"| **PPO, mean ± std over {len(models)} seeds** | {np.mean(speeds):.4f} ± {np.std(speeds):.4f} | "
+                 f"{np.mean(distances):.2f} ± {np.std(distances):.2f} |" + " |" * (len(SEED_COLUMNS) - 1))
     for label, summary in named_policy_summaries(STUDIES[study], env_id, env_kwargs, episodes, seed):
         lines.append(f"| {label} | {_seed_cells(summary)} |")
     lines += ["", f"{SEED_INTERVAL:.0%} interval of the mean speed over the {len(models)} seeds (Student t, "

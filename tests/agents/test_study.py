@@ -235,7 +235,8 @@ def test_seeds_study_tabulates_each_seed_and_the_interval_of_their_mean(tmp_path
     monkeypatch.setattr(study, "evaluate_policy_metrics", fake_metrics)
     monkeypatch.setattr(study, "RESULTS", tmp_path / "results")
     text = study.seeds_study(models, episodes=1, seed=100)
-    assert "| **PPO, mean ± std over 3 seeds** | 0.0150 ± 0.0041 |" in text
+    assert "| **PPO, mean ± std over 3 seeds** | 0.0150 ± 0.0041 | 0.50 ± 0.00 |" in text
+    assert all(line.count("|") == len(study.SEED_COLUMNS) + 3 for line in text.splitlines() if line.startswith("| "))
     low, high = study.mean_interval([0.010, 0.020, 0.015])
     assert f"[{low:.4f}, {high:.4f}] m/s; it excludes 0." in text
     # shear has no thesis controller: it is the P-law on the rate env of the same version
