@@ -165,6 +165,12 @@ v2_ppo_reduced3_torsion50_rate_sde_kl:
   description: as v2_ppo_reduced3_torsion_rate_sde_kl (legs 1, 5, 9, target rates), with stiffer torsion springs of 50 N m/rad, where the thesis controller's wave order is 0.98
   env_kwargs: {actuated_legs: 3, config_overrides: {springs.torsion: 50.0}}
 
+v2_ppo_reduced3_torsion50_moment_sde_kl:
+  <<: *v2_sde_kl
+  env: CiliaBotReduced-v2
+  description: as v2_ppo_reduced3_moment_sde_kl (legs 1, 5, 9, base moments), with the 50 N m/rad basal torsion springs of v2_ppo_reduced3_torsion50_rate_sde_kl
+  env_kwargs: {config_overrides: {springs.torsion: 50.0}}
+
 v2_ppo_reduced5_rate_sde_kl:
   <<: *v2_sde_kl
   env: CiliaBotRate-v2

@@ -48,6 +48,7 @@ def test_agent_configs_build_the_intended_ppo_models():
         "v2_ppo_reduced3_moment_sde_kl": ("CiliaBotReduced-v2", 3), "v2_ppo_reduced5_moment_sde_kl": ("CiliaBot-v2", 5),
         "v2_ppo_reduced3_torsion_rate_sde_kl": ("CiliaBotRate-v2", 3),
         "v2_ppo_reduced3_torsion50_rate_sde_kl": ("CiliaBotRate-v2", 3),
+        "v2_ppo_reduced3_torsion50_moment_sde_kl": ("CiliaBotReduced-v2", 3),
         "v2_ppo_reduced3_torsion50_rate_residual": ("CiliaBotRate-v2", 3),
         "v2_ppo_full_rate_residual": ("CiliaBotRate-v2", 9), "v2_ppo_energy_rate_residual": ("CiliaBotRate-v2", 9),
         "v2_ppo_full_moment_residual_bar": ("CiliaBot-v2", 9),
@@ -94,6 +95,8 @@ def test_agent_configs_build_the_intended_ppo_models():
                        -2.0 if model.use_sde else -1.0)
         assert np.allclose(model.policy.log_std.detach().numpy(), log_std), name
         assert hp.normalize_kwargs == {"gamma": gamma} and model.gamma == gamma
+        torsion = 50.0 if "_torsion50_" in name else 20.0 if "_torsion_" in name else 0.0
+        assert env.envs[0].unwrapped.scene.config.springs.torsion == torsion, name
         env.close()
     for name in ("ppo_full_moment", "ppo_reduced3_moment", "ppo_shear"):  # the fast setting, as documented
         assert train.load_hyperparams(AGENT_CONFIG, name).env_kwargs["velocity_error_time"] == 1.0
