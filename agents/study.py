@@ -73,8 +73,9 @@ def thesis_envs(env_id: str, env_kwargs: dict[str, Any]) -> tuple[tuple[str, dic
     kwargs = {**gym.spec(env_id).kwargs, **env_kwargs}
     if kwargs["action_mode"] == "rate":
         return ((env_id, env_kwargs),)
+    # the same robot: its driven legs and its config (e.g. torsion springs) carry over
     rate_env = (f"CiliaBotRate-{env_id.rsplit('-', 1)[1]}",
-                {"actuated_legs": kwargs["actuated_legs"]} if kwargs.get("actuated_legs") else {})
+                {key: kwargs[key] for key in ("actuated_legs", "config_overrides") if kwargs.get(key)})
     return ((rate_env,) if kwargs["action_mode"] == "shear" else ((env_id, env_kwargs), rate_env))
 
 

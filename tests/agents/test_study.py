@@ -16,6 +16,9 @@ def test_thesis_rows_run_where_the_thesis_controller_is_defined():
     assert study.thesis_envs("CiliaBotReduced-v1", {}) == (("CiliaBotReduced-v1", {}),
                                                           ("CiliaBotRate-v1", {"actuated_legs": 3}))
     assert study.thesis_envs("CiliaBotShear-v0", {}) == (("CiliaBotRate-v0", {}),)
+    torsion = {"config_overrides": {"springs.torsion": 50.0}}
+    assert study.thesis_envs("CiliaBotReduced-v2", torsion) == (
+        ("CiliaBotReduced-v2", torsion), ("CiliaBotRate-v2", {"actuated_legs": 3, **torsion}))
 
 
 def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
