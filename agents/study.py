@@ -213,11 +213,12 @@ def learning_curves(study: str, curves: list[Curve], out: Path, thesis_return: f
         return None
     figure, (by_steps, by_hours) = subplots(1, 2, figsize=(11.0, 4.5), sharey=True)
     for curve in curves:
-        by_steps.plot(curve.timesteps, curve.returns, lw=1, alpha=0.6, label=curve.name)
-        by_hours.plot(curve.hours, curve.returns, lw=1, alpha=0.6, label=curve.name)
+        # markers, so that a run with a single evaluation (e.g. stopped early) shows
+        by_steps.plot(curve.timesteps, curve.returns, "o-", lw=1, ms=3, alpha=0.6, label=curve.name)
+        by_hours.plot(curve.hours, curve.returns, "o-", lw=1, ms=3, alpha=0.6, label=curve.name)
     if len(curves) > 1:
         steps, stacked = common_evaluations(curves)
-        by_steps.plot(steps, stacked.mean(axis=0), "k", lw=2, label="mean over seeds")
+        by_steps.plot(steps, stacked.mean(axis=0), "ko-", lw=2, ms=4, label="mean over seeds")
         by_steps.fill_between(steps, stacked.min(axis=0), stacked.max(axis=0), color="0.8", label="min-max over seeds")
     if thesis_return is not None:
         for axes in (by_steps, by_hours):
