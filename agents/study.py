@@ -30,7 +30,7 @@ import shutil
 import textwrap
 import warnings
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -57,6 +57,14 @@ GIF_FRAME_SECONDS = 0.2  # simulated time between GIF frames
 CONFIG = ROOT.parent / "configs" / "agents" / "ppo.yml"
 
 
+class NamedPolicy(NamedTuple):
+    """A reference row of a study table: a named policy of ``agents.evaluate`` with its arguments."""
+
+    label: str
+    policy: str
+    policy_kwargs: dict[str, Any] | None = None
+
+
 @dataclass(frozen=True)
 class Study:
     env_id: str
@@ -66,11 +74,30 @@ class Study:
     #: rate-mode env of the same version where the study's actions are not target rates
     #: (there the thesis controller is the continuous P-law, see ThesisPolicy)
     thesis_envs: tuple[tuple[str, dict[str, Any]], ...]
-    named: tuple[str, ...] = field(default=("thesis", "zero", "random"))
+    #: the reference rows beside the study's PPO rows (see :func:`named_policies`)
+    named: tuple[NamedPolicy, ...]
+
+
+#: the fastest hand-designed moment controller of ``benchmarks.studies.moment_baseline``:
+#: the constant moment -max_moment on every driven leg
+OPEN_LOOP_BAR = NamedPolicy("constant -1 = -max_moment on every driven leg (the open-loop bar)", "constant",
+                            {"action": -1.0})
+
+
+def spec_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """Every kwarg ``gymnasium.make(env_id, **env_kwargs)`` passes to the env: the registered
+    defaults of ``env_id`` updated with ``env_kwargs``."""
+    return {**gym.spec(env_id).kwargs, **env_kwargs}
+
+
+def named_policies(env_id: str, env_kwargs: dict[str, Any]) -> tuple[NamedPolicy, ...]:
+    """The thesis controller, the zero and the random action, and in moment mode the open-loop bar."""
+    rows = tuple(NamedPolicy(name, name) for name in ("thesis", "zero", "random"))
+    return rows + ((OPEN_LOOP_BAR,) if spec_kwargs(env_id, env_kwargs)["action_mode"] == "moment" else ())
 
 
 def thesis_envs(env_id: str, env_kwargs: dict[str, Any]) -> tuple[tuple[str, dict[str, Any]], ...]:
-    kwargs = {**gym.spec(env_id).kwargs, **env_kwargs}
+    kwargs = spec_kwargs(env_id, env_kwargs)
     if kwargs["action_mode"] == "rate":
         return ((env_id, env_kwargs),)
     # the same robot: its driven legs and its config (e.g. torsion springs) carry over
@@ -87,7 +114,8 @@ def load_studies(config: Path = CONFIG) -> dict[str, Study]:
     studies = {}
     for name in names:
         hp = load_hyperparams(config, name)
-        studies[name] = Study(hp.env_id, hp.env_kwargs, hp.description, thesis_envs(hp.env_id, hp.env_kwargs))
+        studies[name] = Study(hp.env_id, hp.env_kwargs, hp.description, thesis_envs(hp.env_id, hp.env_kwargs),
+                              named_policies(hp.env_id, hp.env_kwargs))
     return studies
 
 
@@ -277,23 +305,16 @@ def metric_cells(summary: dict[str, Any]) -> str:
     return " | ".join(f"{summary[key]['mean']:{spec}} ± {summary[key]['std']:{spec}}" for key, _, spec in COLUMNS)
 
 
-#: the fastest hand-designed moment controller of ``benchmarks.studies.moment_baseline``:
-#: the constant moment -max_moment on every driven leg
-BAR = {"action": -1.0}
-
-
 def named_policy_summaries(definition: Study, env_id: str, env_kwargs: dict[str, Any], episodes: int,
                            seed: int) -> Iterator[tuple[str, dict[str, Any]]]:
     """(label, evaluation summary) of each named policy of ``definition`` on ``env_id`` with
-    ``env_kwargs``, of the thesis controller also on the study's other thesis envs,
-    labelled "thesis (on <env>)", and in moment mode of the open-loop bar (``BAR``)."""
-    for policy in definition.named:
-        for on_env in definition.thesis_envs if policy == "thesis" else ((env_id, env_kwargs),):
-            summary = evaluate_policy_metrics(*on_env, policy, episodes, seed)[1]
-            yield (policy if on_env == (env_id, env_kwargs) else f"{policy} (on {on_env[0]})"), summary
-    if {**gym.spec(env_id).kwargs, **env_kwargs}["action_mode"] == "moment":
-        summary = evaluate_policy_metrics(env_id, env_kwargs, "constant", episodes, seed, policy_kwargs=BAR)[1]
-        yield "constant -1 = -max_moment on every driven leg (the open-loop bar)", summary
+    ``env_kwargs``, and of the thesis controller also on the study's other thesis envs,
+    labelled "thesis (on <env>)"."""
+    for named in definition.named:
+        for on_env in definition.thesis_envs if named.policy == "thesis" else ((env_id, env_kwargs),):
+            summary = evaluate_policy_metrics(*on_env, named.policy, episodes, seed,
+                                              policy_kwargs=named.policy_kwargs)[1]
+            yield (named.label if on_env == (env_id, env_kwargs) else f"{named.label} (on {on_env[0]})"), summary
 
 
 def run_study(study: str, episodes: int, seed: int) -> str:
@@ -337,7 +358,7 @@ def run_study(study: str, episodes: int, seed: int) -> str:
         speeds = [summary["forward_speed"]["mean"] for summary in model_summaries]
         fastest = directories[int(np.argmax(speeds))] / "model.zip"
         # about 5 frames per simulated second, played back in real time
-        control_dt = env_kwargs.get("control_dt", gym.spec(env_id).kwargs["control_dt"])
+        control_dt = spec_kwargs(env_id, env_kwargs)["control_dt"]
         stride = max(1, round(GIF_FRAME_SECONDS / control_dt))
         evaluate_policy_metrics(env_id, env_kwargs, str(fastest), 1, seed, video=RESULTS / f"{study}.gif",
                                 video_stride=stride)

@@ -228,7 +228,7 @@ def test_seeds_study_tabulates_each_seed_and_the_interval_of_their_mean(tmp_path
         models.append(run_dir / ("model.zip" if seed else "checkpoints/ppo_100_steps.zip"))
         models[-1].write_text(str(speed))
 
-    def fake_metrics(env_id, env_kwargs, policy, episodes, seed):
+    def fake_metrics(env_id, env_kwargs, policy, episodes, seed, policy_kwargs=None):
         # one episode row in agents.evaluate's format, summarised by its own summarize
         speed = float(Path(policy).read_text()) if policy.endswith(".zip") else 0.0
         row = {name: 0.5 for name in METRICS} | {"forward_speed": speed, "ended_early": False,
