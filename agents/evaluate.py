@@ -33,7 +33,7 @@ from cilia_gym.policies import (ConstantPolicy, MetachronalMomentPolicy, Metachr
                                 ThesisPolicy, ZeroPolicy)
 
 from .metrics import episode_metrics, leg_turns, robot_weight
-from .residual import ResidualPolicy
+from .residual import ResidualPolicy, build_policy
 from .rllib_train import RLlibCheckpointPolicy, is_rllib_checkpoint
 from .train import make_env, read_env_spec, read_residual, vecnormalize_path
 
@@ -91,10 +91,7 @@ def load_policy(policy: str, env: gym.Env, env_id: str, env_kwargs: dict[str, An
     if policy in NAMED_POLICIES:
         if policy == "random":
             policy_kwargs = {"seed": seed, **(policy_kwargs or {})}
-        try:
-            return NAMED_POLICIES[policy](env, **(policy_kwargs or {}))
-        except TypeError as error:
-            raise ValueError(f"policy_kwargs: {policy_kwargs} do not fit the {policy!r} policy ({error})") from None
+        return build_policy(NAMED_POLICIES, policy, env, policy_kwargs or {}, "policy_kwargs")
     if policy_kwargs:
         raise ValueError(f"policy_kwargs: {policy_kwargs} given for a model file; they are for named policies only")
     path = _model_path(policy)

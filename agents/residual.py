@@ -58,13 +58,18 @@ def parse_residual(value: Any, where: str) -> Residual:
     return Residual(policy, dict(policy_kwargs), float(scale))
 
 
+def build_policy(policies: dict[str, type], name: str, env: gym.Env, policy_kwargs: dict[str, Any], where: str):
+    """``policies[name](env, **policy_kwargs)``; ValueError naming ``where`` when the
+    arguments do not fit the policy's constructor."""
+    try:
+        return policies[name](env, **policy_kwargs)
+    except TypeError as error:
+        raise ValueError(f"{where}: {policy_kwargs} do not fit the {name!r} policy ({error})") from None
+
+
 def base_policy(residual: Residual, env: gym.Env):
     """The reference policy of ``residual`` for a single env (its configuration)."""
-    try:
-        return BASE_POLICIES[residual.policy](env, **residual.policy_kwargs)
-    except TypeError as error:
-        raise ValueError(f"residual: policy_kwargs {residual.policy_kwargs} do not fit the "
-                         f"{residual.policy!r} policy ({error})") from None
+    return build_policy(BASE_POLICIES, residual.policy, env, residual.policy_kwargs, "residual: policy_kwargs")
 
 
 def combine(base_action: np.ndarray, learned_action: np.ndarray, scale: float) -> np.ndarray:

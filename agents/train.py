@@ -474,17 +474,16 @@ def train(
         with _sigterm_as_ctrl_c():
             model.learn(total_timesteps - start_timesteps, callback=callbacks, reset_num_timesteps=resume is None)
     except KeyboardInterrupt:
-        if earlier_evaluations is not None:
-            _prepend_evaluations(out_dir / "eval" / "evaluations.npz", earlier_evaluations)
         checkpoint = _save_checkpoint(model, train_env, out_dir / "checkpoints")
         print(f"Interrupted at {model.num_timesteps} timesteps; saved {checkpoint}; go on with "
               f"--out {out_dir} --resume {checkpoint}", file=sys.stderr, flush=True)
         train_env.close()
         eval_env.close()
         raise
+    finally:  # however the run ends, its evaluations file holds the whole run's
+        if earlier_evaluations is not None:
+            _prepend_evaluations(out_dir / "eval" / "evaluations.npz", earlier_evaluations)
     wall_clock = time.perf_counter() - started
-    if earlier_evaluations is not None:
-        _prepend_evaluations(out_dir / "eval" / "evaluations.npz", earlier_evaluations)
     model.save(out_dir / "model.zip")
     if hp.normalize_kwargs is not None:
         train_env.save(str(out_dir / "vecnormalize.pkl"))

@@ -34,7 +34,7 @@ def test_a_residual_needs_a_native_vector_env_and_fitting_policy_kwargs(tmp_path
     with pytest.raises(ValueError, match="residual: needs an env id with a native vector env"):
         train.load_hyperparams(config)
     bad = residual.Residual("thesis", {"omgea": 0.5}, 1.0)
-    with pytest.raises(ValueError, match="policy_kwargs .*omgea.* do not fit the 'thesis' policy"):
+    with pytest.raises(ValueError, match="residual: policy_kwargs: .*omgea.* do not fit the 'thesis' policy"):
         residual.base_policy(bad, gym.make("CiliaBotRate-v2"))
 
 
