@@ -7,16 +7,18 @@
 ``agents/<module>.py``. A test sits with the module whose function or class it
 exercises and asserts on (``test_system.py``: the robot's equations in ``system.py``;
 ``test_scene.py``: the scenes ``build_scene`` composes, their geometry and initial state);
-a typed error for bad input sits with the module that checks that input. One file is
+a typed error for bad input sits with the module that checks that input. Two files are
 not named after a module:
 
 * ``test_stability.py``: stiff and extreme cases of the whole simulator, the fast cases of
   ``benchmarks/validation/stability.py`` run through its ``run_case``; each needs scene,
   equations, contact and integrator together, so no single module owns them.
+* ``benchmarks/test_entry_points.py``: that every benchmark module imports and its command
+  line parses, and that the suites of ``python -m benchmarks`` name existing modules. The
+  benchmarks themselves are timed or long runs, which the tests do not run.
 
-``physics/springs.py`` has no file of its own: the signs of its spring force are checked by
-``physics/test_contact.py::test_component_signs``, together with those of the contact and
-gravity forces.
+``physics/test_contact.py::test_component_signs`` checks the signs of the spring, contact and
+gravity forces together.
 
 The fixtures ``thesis`` and ``cantilever_gravity`` are the scenes of those names, built once
 per session; tests must not modify them.
