@@ -63,6 +63,8 @@ class NamedPolicy(NamedTuple):
     label: str
     policy: str
     policy_kwargs: dict[str, Any] | None = None
+    #: its legend entry when learning curves draw its return as a reference line (None: not drawn)
+    curve_label: str | None = None
 
 
 @dataclass(frozen=True)
@@ -81,7 +83,7 @@ class Study:
 #: the fastest hand-designed moment controller of ``benchmarks.studies.moment_baseline``:
 #: the constant moment -max_moment on every driven leg
 OPEN_LOOP_BAR = NamedPolicy("constant -1 = -max_moment on every driven leg (the open-loop bar)", "constant",
-                            {"action": -1.0})
+                            {"action": -1.0}, "open-loop bar (constant -max_moment)")
 
 
 def spec_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -92,7 +94,8 @@ def spec_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
 
 def named_policies(env_id: str, env_kwargs: dict[str, Any]) -> tuple[NamedPolicy, ...]:
     """The thesis controller, the zero and the random action, and in moment mode the open-loop bar."""
-    rows = tuple(NamedPolicy(name, name) for name in ("thesis", "zero", "random"))
+    rows = (NamedPolicy("thesis", "thesis", curve_label="thesis controller"), NamedPolicy("zero", "zero"),
+            NamedPolicy("random", "random"))
     return rows + ((OPEN_LOOP_BAR,) if spec_kwargs(env_id, env_kwargs)["action_mode"] == "moment" else ())
 
 
@@ -230,11 +233,12 @@ def load_curves(directories: list[Path]) -> list[Curve]:
     return curves
 
 
-def learning_curves(study: str, curves: list[Curve], out: Path, thesis_return: float | None = None) -> Path | None:
+def learning_curves(study: str, curves: list[Curve], out: Path,
+                    references: list[tuple[str, float]] = ()) -> Path | None:
     """PNG ``out`` of the evaluation return against training timesteps (left: per seed, with
     the mean and min-max band over seeds) and against training wall-clock hours (right, per
-    seed), with the thesis controller's return on the same env as a dashed line where it is
-    given; None without curves."""
+    seed), with each (label, return) of ``references`` (reference policies on the same env)
+    as a dashed line; None without curves."""
     from cilia_gym.plotting import subplots
 
     if not curves:
@@ -248,9 +252,9 @@ def learning_curves(study: str, curves: list[Curve], out: Path, thesis_return: f
         steps, stacked = common_evaluations(curves)
         by_steps.plot(steps, stacked.mean(axis=0), "ko-", lw=2, ms=4, label="mean over seeds")
         by_steps.fill_between(steps, stacked.min(axis=0), stacked.max(axis=0), color="0.8", label="min-max over seeds")
-    if thesis_return is not None:
+    for (label, value), colour in zip(references, ("k", "tab:red", "tab:purple")):
         for axes in (by_steps, by_hours):
-            axes.axhline(thesis_return, color="k", ls="--", lw=1, label="thesis controller")
+            axes.axhline(value, color=colour, ls="--", lw=1, label=label)
     by_steps.set_xlabel("training timesteps")
     by_steps.set_ylabel("evaluation return (deterministic)")
     by_hours.set_xlabel("training wall clock [h] (this 2-core machine, shared with other jobs)")
@@ -344,14 +348,15 @@ def run_study(study: str, episodes: int, seed: int) -> str:
             values = [summary[key]["mean"] for summary in model_summaries]
             cells.append(f"{mean_over_seeds(key, values):{spec}} ± {spread_over_seeds(key, values):{spec}}")
         lines.append(f"| **PPO, mean ± std over {len(directories)} seeds** | " + " | ".join(cells) + " | | |")
-    thesis_return = None
+    on_study_env = {}
     for label, summary in named_policy_summaries(definition, env_id, env_kwargs, episodes, seed):
         add_row(label, summary)
-        if label == "thesis":
-            thesis_return = summary["episode_return"]["mean"]
+        on_study_env[label] = summary
+    references = [(named.curve_label, on_study_env[named.label]["episode_return"]["mean"])
+                  for named in definition.named if named.curve_label and named.label in on_study_env]
 
     curves = load_curves(directories)
-    figure = learning_curves(study, curves, RESULTS / f"{study}_learning.png", thesis_return)
+    figure = learning_curves(study, curves, RESULTS / f"{study}_learning.png", references)
     if figure is not None:
         lines += ["", f"![learning curves]({figure.name})", "", mean_curve_text(curves)]
     if directories:
@@ -970,13 +975,17 @@ def curve_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
         found = {curve.name for curve in curves}
         raise ValueError(f"no evaluations in {', '.join(str(d) for d in run_dirs if d.name not in found)}")
     definition = STUDIES[study]
-    thesis_return = None
-    if (definition.env_id, definition.env_kwargs) in definition.thesis_envs:
-        _, summary = evaluate_policy_metrics(definition.env_id, definition.env_kwargs, "thesis", episodes, seed)
-        thesis_return = summary["episode_return"]["mean"]
+    references = []
+    for named in definition.named:
+        # the thesis controller only where the study's env has one (not in shear mode)
+        if named.curve_label and (named.policy != "thesis" or
+                                  (definition.env_id, definition.env_kwargs) in definition.thesis_envs):
+            _, summary = evaluate_policy_metrics(definition.env_id, definition.env_kwargs, named.policy, episodes, seed,
+                                                 policy_kwargs=named.policy_kwargs)
+            references.append((named.curve_label, summary["episode_return"]["mean"]))
     RESULTS.mkdir(parents=True, exist_ok=True)
     name = run_dirs[0].name if len(run_dirs) == 1 else f"{study}_runs"
-    figure = learning_curves(study, curves, RESULTS / f"{name}_learning.png", thesis_return)
+    figure = learning_curves(study, curves, RESULTS / f"{name}_learning.png", references)
     return f"{figure}\n{mean_curve_text(curves)}"
 
 

@@ -31,7 +31,7 @@ def test_study_learning_curves_are_drawn_from_the_evaluations(tmp_path):
         (directory / "train_summary.json").write_text(json.dumps({"num_timesteps": 3000, "wall_clock_seconds": 360.0}))
         directories.append(directory)
     curves = study.load_curves(directories)
-    out = study.learning_curves("ppo_full_rate", curves, tmp_path / "curves.png", thesis_return=159.0)
+    out = study.learning_curves("ppo_full_rate", curves, tmp_path / "curves.png", references=[("thesis controller", 159.0)])
     assert out is not None and out.stat().st_size > 10_000
     assert study.load_curves([tmp_path / "missing"]) == []
     assert study.learning_curves("ppo_full_rate", [], tmp_path / "none.png") is None
@@ -139,6 +139,34 @@ def test_curve_study_names_a_directory_that_is_no_run(tmp_path):
         study.curve_study([tmp_path / "v1_ppo_full_rate_seed3"], 1, 0)
     with pytest.raises(ValueError, match="runs of one study"):
         study.curve_study([tmp_path / "v1_ppo_full_rate_seed3", tmp_path / "v2_ppo_full_rate_seed0"], 1, 0)
+
+
+def test_curves_draw_the_thesis_controller_where_the_env_has_one_and_the_bar_in_moment_mode(tmp_path, monkeypatch):
+    drawn, evaluated = {}, []
+
+    def fake_metrics(env_id, env_kwargs, policy, episodes, seed, policy_kwargs=None):
+        evaluated.append((env_id, policy, policy_kwargs))
+        return [], {"episode_return": {"mean": {"thesis": 10.0, "constant": 300.0}[policy]}}
+
+    monkeypatch.setattr(study, "evaluate_policy_metrics", fake_metrics)
+    monkeypatch.setattr(study, "RESULTS", tmp_path / "results")
+
+    def fake_curves(name, curves, out, references=()):
+        drawn[name] = list(references)
+        return out
+
+    monkeypatch.setattr(study, "learning_curves", fake_curves)
+    for name in ("v2_ppo_full_moment_sde_kl", "v2_ppo_shear_sde_kl", "v2_ppo_full_rate_sde_kl"):
+        run_dir = tmp_path / f"{name}_seed0"
+        (run_dir / "eval").mkdir(parents=True)
+        np.savez(run_dir / "eval" / "evaluations.npz", timesteps=np.array([100]), results=np.array([[1.0]]))
+        (run_dir / "train_summary.json").write_text(json.dumps({"num_timesteps": 100, "wall_clock_seconds": 6.0}))
+        study.curve_study([run_dir], 1, 0)
+    assert drawn["v2_ppo_full_moment_sde_kl"] == [("thesis controller", 10.0),
+                                                  ("open-loop bar (constant -max_moment)", 300.0)]
+    assert ("CiliaBot-v2", "constant", {"action": -1.0}) in evaluated
+    assert drawn["v2_ppo_shear_sde_kl"] == []  # the shear env has no thesis controller
+    assert drawn["v2_ppo_full_rate_sde_kl"] == [("thesis controller", 10.0)]
 
 
 def test_the_thesis_front_is_linear_between_its_points_and_flat_beyond_them():
