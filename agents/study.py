@@ -321,6 +321,16 @@ def named_policy_summaries(definition: Study, env_id: str, env_kwargs: dict[str,
             yield (named.label if on_env == (env_id, env_kwargs) else f"{named.label} (on {on_env[0]})"), summary
 
 
+def curve_references(definition: Study, summary_of) -> list[tuple[str, float]]:
+    """(legend label, mean evaluation return) of the named policies of ``definition`` that
+    learning curves draw (a ``curve_label``), the thesis controller only where the study's
+    env has one (not in shear mode); ``summary_of(named)``: that policy's evaluation summary
+    on the study's env."""
+    return [(named.curve_label, summary_of(named)["episode_return"]["mean"]) for named in definition.named
+            if named.curve_label and (named.policy != "thesis"
+                                      or (definition.env_id, definition.env_kwargs) in definition.thesis_envs)]
+
+
 def run_study(study: str, episodes: int, seed: int) -> str:
     definition = STUDIES[study]
     env_id, env_kwargs = definition.env_id, definition.env_kwargs
@@ -352,8 +362,7 @@ def run_study(study: str, episodes: int, seed: int) -> str:
     for label, summary in named_policy_summaries(definition, env_id, env_kwargs, episodes, seed):
         add_row(label, summary)
         on_study_env[label] = summary
-    references = [(named.curve_label, on_study_env[named.label]["episode_return"]["mean"])
-                  for named in definition.named if named.curve_label and named.label in on_study_env]
+    references = curve_references(definition, lambda named: on_study_env[named.label])
 
     curves = load_curves(directories)
     figure = learning_curves(study, curves, RESULTS / f"{study}_learning.png", references)
@@ -975,14 +984,8 @@ def curve_study(run_dirs: list[Path], episodes: int, seed: int) -> str:
         found = {curve.name for curve in curves}
         raise ValueError(f"no evaluations in {', '.join(str(d) for d in run_dirs if d.name not in found)}")
     definition = STUDIES[study]
-    references = []
-    for named in definition.named:
-        # the thesis controller only where the study's env has one (not in shear mode)
-        if named.curve_label and (named.policy != "thesis" or
-                                  (definition.env_id, definition.env_kwargs) in definition.thesis_envs):
-            _, summary = evaluate_policy_metrics(definition.env_id, definition.env_kwargs, named.policy, episodes, seed,
-                                                 policy_kwargs=named.policy_kwargs)
-            references.append((named.curve_label, summary["episode_return"]["mean"]))
+    references = curve_references(definition, lambda named: evaluate_policy_metrics(
+        definition.env_id, definition.env_kwargs, named.policy, episodes, seed, policy_kwargs=named.policy_kwargs)[1])
     RESULTS.mkdir(parents=True, exist_ok=True)
     name = run_dirs[0].name if len(run_dirs) == 1 else f"{study}_runs"
     figure = learning_curves(study, curves, RESULTS / f"{name}_learning.png", references)
