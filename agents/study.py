@@ -94,9 +94,9 @@ def spec_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
 
 def named_policies(env_id: str, env_kwargs: dict[str, Any]) -> tuple[NamedPolicy, ...]:
     """The thesis controller, the zero and the random action, and in moment mode the open-loop bar."""
-    rows = (NamedPolicy("thesis", "thesis", curve_label="thesis controller"), NamedPolicy("zero", "zero"),
-            NamedPolicy("random", "random"))
-    return rows + ((OPEN_LOOP_BAR,) if spec_kwargs(env_id, env_kwargs)["action_mode"] == "moment" else ())
+    moment_mode = spec_kwargs(env_id, env_kwargs)["action_mode"] == "moment"
+    thesis = NamedPolicy("thesis", "thesis", curve_label="sampled thesis P-law" if moment_mode else "thesis controller")
+    return (thesis, NamedPolicy("zero", "zero"), NamedPolicy("random", "random")) + ((OPEN_LOOP_BAR,) if moment_mode else ())
 
 
 def thesis_envs(env_id: str, env_kwargs: dict[str, Any]) -> tuple[tuple[str, dict[str, Any]], ...]:

@@ -162,7 +162,7 @@ def test_curves_draw_the_thesis_controller_where_the_env_has_one_and_the_bar_in_
         np.savez(run_dir / "eval" / "evaluations.npz", timesteps=np.array([100]), results=np.array([[1.0]]))
         (run_dir / "train_summary.json").write_text(json.dumps({"num_timesteps": 100, "wall_clock_seconds": 6.0}))
         study.curve_study([run_dir], 1, 0)
-    assert drawn["v2_ppo_full_moment_sde_kl"] == [("thesis controller", 10.0),
+    assert drawn["v2_ppo_full_moment_sde_kl"] == [("sampled thesis P-law", 10.0),
                                                   ("open-loop bar (constant -max_moment)", 300.0)]
     assert ("CiliaBot-v2", "constant", {"action": -1.0}) in evaluated
     assert drawn["v2_ppo_shear_sde_kl"] == []  # the shear env has no thesis controller
