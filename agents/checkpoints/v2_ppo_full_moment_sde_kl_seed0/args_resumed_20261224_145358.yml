@@ -1,0 +1,10 @@
+config: configs/agents/ppo.yml
+study: v2_ppo_full_moment_sde_kl
+seed: 0
+timesteps: 1000000
+out: runs/agents/v2_ppo_full_moment_sde_kl_seed0
+resume: runs/agents/v2_ppo_full_moment_sde_kl_seed0/checkpoints/ppo_754864_steps.zip
+n_envs: 16
+eval_freq: 25000
+eval_episodes: 3
+checkpoint_freq: 25000
