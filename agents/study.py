@@ -80,7 +80,8 @@ class Study:
     named: tuple[NamedPolicy, ...]
 
 
-#: the fastest hand-designed moment controller of ``benchmarks.studies.moment_baseline``:
+#: the fastest hand-designed moment controller of ``benchmarks.studies.moment_baseline``
+#: (by speed; per episode every constant from -max_moment / 2 walks about as far, docs/agents.md):
 #: the constant moment -max_moment on every driven leg
 OPEN_LOOP_BAR = NamedPolicy("constant -1 = -max_moment on every driven leg (the open-loop bar)", "constant",
                             {"action": -1.0}, "open-loop bar (constant -max_moment)")
