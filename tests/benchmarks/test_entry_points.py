@@ -3,6 +3,7 @@ of ``python -m benchmarks`` name modules that exist (the benchmarks themselves a
 not tests: docs/speed.md)."""
 
 import importlib
+import os
 import pkgutil
 import runpy
 import sys
@@ -14,6 +15,17 @@ from benchmarks.__main__ import SETS
 
 MODULES = sorted(f"benchmarks.{group}.{info.name}" for group in SETS
                  for info in pkgutil.iter_modules(importlib.import_module(f"benchmarks.{group}").__path__))
+
+
+@pytest.fixture(autouse=True)
+def _environment_kept():
+    """Some benchmarks set variables at import for the processes they start (ray_scaling:
+    NUMBA_NUM_THREADS=1, which must precede numba's import there); here numba is running, and
+    a changed NUMBA_NUM_THREADS makes its next parallel launch fail in later tests."""
+    saved = os.environ.copy()
+    yield
+    os.environ.clear()
+    os.environ.update(saved)
 
 
 @pytest.mark.parametrize("name", MODULES)
